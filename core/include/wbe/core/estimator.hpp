@@ -1,0 +1,148 @@
+#pragma once
+/// The whole-body estimator: external wrenches, tau_e and joint torques from F/T sensors
+/// (the paper's eq. 4-9, generalised to a floating-base tree with any number of sensors).
+///
+/// Per sub-model (the pieces the tree falls into when cut at the selected F/T sensors), a wrench
+/// balance about one point: the sensors that bound it give measured wrenches (sign by the side
+/// of each sensor the piece lies on), RNEA over its bodies gives the wrench its motion and
+/// gravity need (eq. 5), the residual (eq. 6) is the external wrench, solved for the piece's
+/// contacts (eq. 7-8) by a rank-checked least squares. tau_e = sum_c J_c^T F_c (eq. 9) and
+/// joint torques follow from RNEA with the estimated contact wrenches applied.
+///
+/// Setup: Estimator's constructor and SetContacts-by-name may throw EstimatorError.
+/// Cycle:  Estimate(), SetContacts(span<const Contact>) never allocate, throw or lock.
+
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "wbe/core/dynamics.hpp"
+#include "wbe/core/model.hpp"
+
+namespace wbe::core {
+
+enum class ContactKind {
+  kWrench,          ///< unknown full wrench (6 unknowns)
+  kForce,           ///< unknown pure force at the frame origin (3 unknowns)
+  kForceDirection,  ///< unknown magnitude of a force of known direction (1 unknown)
+};
+
+/// A contact: where the environment may push on the robot.
+struct Contact {
+  FrameIndex frame = kNone;
+  ContactKind kind = ContactKind::kWrench;
+  Vec3 direction = Vec3::UnitZ();  ///< unit, frame coordinates; for kForceDirection only
+};
+
+/// Per-sensor preprocessing, each stage optional (applied in this order to the raw reading):
+/// saturation check on the raw reading, secondary calibration, offset, temperature, low-pass.
+struct FtPreprocessing {
+  bool use_calibration = false;
+  Mat6 calibration = Mat6::Identity();  ///< reading = C * raw
+  Vec6 offset = Vec6::Zero();           ///< subtracted after calibration
+  Vec6 temperature_coefficient = Vec6::Zero();  ///< per kelvin; subtracts k * (T - T_ref)
+  double reference_temperature = 25.0;          ///< [deg C]
+  bool use_saturation = false;
+  Vec6 saturation = Vec6::Constant(1e9);  ///< |raw_i| >= saturation_i marks the sensor invalid
+  double lowpass_cutoff_hz = 0.0;         ///< first-order low-pass; 0 = off
+};
+
+/// How dq and ddq are obtained.
+enum class DerivativeSource {
+  kInput,     ///< taken from the sample
+  kEstimate,  ///< from encoder positions by a causal filter (see docs/estimator.md)
+};
+
+struct EstimatorOptions {
+  /// Contacts; empty means the default: one full wrench per sub-model at the frame named in
+  /// `default_contact_frames` that lies in it.
+  std::vector<Contact> contacts;
+  /// Used when `contacts` is empty: one frame per sub-model (e.g. root_link, l_hand, r_hand,
+  /// l_sole, r_sole). A sub-model with none, or with two, is a setup error naming it.
+  std::vector<std::string> default_contact_frames;
+  /// Indexed like model.sensors(); empty = no preprocessing.
+  std::vector<FtPreprocessing> ft;
+  /// The frame whose motion EstimatorInput::imu describes; kNone = the base link.
+  FrameIndex imu_frame = kNone;
+  DerivativeSource derivatives = DerivativeSource::kInput;
+  double derivative_cutoff_hz = 50.0;  ///< for kEstimate
+  double sample_period = 0.001;        ///< [s], for filters
+  /// A sensor whose timestamp is older than this (relative to EstimatorInput::t) is stale.
+  double stale_after = 0.005;  ///< [s]
+};
+
+/// One sample, sized from the model by MakeInput (setup).
+struct EstimatorInput {
+  double t = 0.0;  ///< [s]
+  VecX q, dq, ddq;  ///< nq each
+  /// Motion of options.imu_frame (or the base link) in its own coordinates: proper acceleration,
+  /// angular velocity, angular acceleration. The estimator moves it to the base.
+  BaseMotion imu;
+  std::vector<Vec6> ft;          ///< per model.sensors(), raw, URDF frame and direction
+  std::vector<double> ft_time;   ///< per sensor: time of its latest reading [s]
+  std::vector<double> ft_temperature;  ///< per sensor [deg C]
+  /// Optional per-sample contact override (empty: keep the current contacts).
+  std::span<const Contact> contacts_override;
+};
+
+enum class SensorHealth { kOk, kNonFinite, kSaturated, kStale, kBadSize };
+std::string_view ToString(SensorHealth health);
+
+/// Results of one sample, sized from the model and the contacts by MakeOutput (setup).
+struct EstimatorOutput {
+  double t = 0.0;
+  VecX joint_torques;           ///< nq [N m]
+  VecX external_joint_torques;  ///< tau_e, nq [N m]
+  /// Per active contact, the wrench the environment exerts on the robot at the contact
+  /// frame's origin, in that frame's coordinates (F_e^e). Same order as contacts().
+  std::vector<Vec6> contact_wrenches;
+  std::vector<Contact> contacts;  ///< the active contacts (capacity reserved at setup)
+  std::vector<SensorHealth> sensor_health;  ///< per model.sensors()
+  std::vector<bool> submodel_valid;         ///< false: bounded by an invalid sensor
+  std::vector<bool> joint_valid;  ///< false: its torque/tau_e depends on an invalid estimate
+};
+
+class EstimatorError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Estimator {
+ public:
+  /// Setup: validates contacts (one set per sub-model, well-posed: unknowns <= 6, full rank),
+  /// throwing EstimatorError that names the sub-model, its links and its contacts.
+  Estimator(const Model& model, EstimatorOptions options);
+
+  [[nodiscard]] EstimatorInput MakeInput() const;
+  [[nodiscard]] EstimatorOutput MakeOutput() const;
+
+  /// Cycle: one sample. Returns kOk, or an error status (bad sizes, non-finite q/dq/ddq/imu:
+  /// the whole sample is rejected). Sensor faults are not errors: they show in
+  /// out->sensor_health and withhold the affected estimates (zeros + valid flags false).
+  [[nodiscard]] Status Estimate(const EstimatorInput& in, EstimatorOutput* out);
+
+  /// Cycle: replaces the contacts; kIllPosed (contacts unchanged) when a sub-model's set is
+  /// rank-deficient or exceeds 6 unknowns, kBadSize beyond the reserved capacity.
+  [[nodiscard]] Status SetContacts(std::span<const Contact> contacts);
+
+  /// Offset calibration: accumulate samples in a known contact condition, then offsets =
+  /// mean(measured - predicted). Setup-time API (may allocate).
+  void BeginOffsetCalibration();
+  [[nodiscard]] Status AddCalibrationSample(const EstimatorInput& in);
+  /// Returns offsets per sensor and installs them into the preprocessing.
+  std::vector<Vec6> FinishOffsetCalibration();
+
+  [[nodiscard]] const Model& model() const { return *model_; }
+  [[nodiscard]] const EstimatorOptions& options() const { return options_; }
+
+ private:
+  const Model* model_;
+  EstimatorOptions options_;
+  // Implementation state (workspace) lives behind this pointer, allocated at setup.
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace wbe::core

@@ -1,0 +1,6 @@
+# One GoogleTest binary per module; each module's directory adds its own.
+foreach(module core estimator service)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
