@@ -1,5 +1,5 @@
 # One GoogleTest binary per module; each module's directory adds its own.
-foreach(module core estimator service)
+foreach(module core estimator replay sim service)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

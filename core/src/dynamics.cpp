@@ -62,6 +62,87 @@ inline void JointTransform(const Body& body, bool prismatic, double qj, Transfor
   X->p = body.X_parent_joint.p;
 }
 
+// Scalar kernels for the hot loops. Eigen's 2-wide SSE packets fit 3-vectors badly; written out,
+// these take about a fifth off the RNEA's time (instructions: -5 %; see docs/benchmarks.md).
+
+/// out = X^-1 in, for a twist/acceleration `in` given in the parent's coordinates.
+inline void MotionToChildFast(const Transform& X, const Vec6& in, Vec6& out) {
+  const double* r = X.R.data();  // column-major: r[3 * c + row]
+  const double px = X.p[0], py = X.p[1], pz = X.p[2];
+  const double wx = in[3], wy = in[4], wz = in[5];
+  const double vx = in[0] + wy * pz - wz * py;
+  const double vy = in[1] + wz * px - wx * pz;
+  const double vz = in[2] + wx * py - wy * px;
+  out[0] = r[0] * vx + r[1] * vy + r[2] * vz;
+  out[1] = r[3] * vx + r[4] * vy + r[5] * vz;
+  out[2] = r[6] * vx + r[7] * vy + r[8] * vz;
+  out[3] = r[0] * wx + r[1] * wy + r[2] * wz;
+  out[4] = r[3] * wx + r[4] * wy + r[5] * wz;
+  out[5] = r[6] * wx + r[7] * wy + r[8] * wz;
+}
+
+/// acc += X F, for a wrench F given in the child's coordinates.
+inline void AddForceToParent(const Transform& X, const Vec6& F, Vec6& acc) {
+  const double* r = X.R.data();
+  const double fx = r[0] * F[0] + r[3] * F[1] + r[6] * F[2];
+  const double fy = r[1] * F[0] + r[4] * F[1] + r[7] * F[2];
+  const double fz = r[2] * F[0] + r[5] * F[1] + r[8] * F[2];
+  const double nx = r[0] * F[3] + r[3] * F[4] + r[6] * F[5];
+  const double ny = r[1] * F[3] + r[4] * F[4] + r[7] * F[5];
+  const double nz = r[2] * F[3] + r[5] * F[4] + r[8] * F[5];
+  const double px = X.p[0], py = X.p[1], pz = X.p[2];
+  acc[0] += fx;
+  acc[1] += fy;
+  acc[2] += fz;
+  acc[3] += nx + py * fz - pz * fy;
+  acc[4] += ny + pz * fx - px * fz;
+  acc[5] += nz + px * fy - py * fx;
+}
+
+/// f = I A + V x* (I V): the wrench a body needs for its motion.
+inline void InertialWrench(const SpatialInertia& I, const Vec6& V, const Vec6& A, Vec6& f) {
+  const double m = I.mass;
+  const double hx = I.h[0], hy = I.h[1], hz = I.h[2];
+  const double* J = I.I.data();  // symmetric
+  auto momentum = [&](const Vec6& M, double* out) {
+    const double vx = M[0], vy = M[1], vz = M[2], wx = M[3], wy = M[4], wz = M[5];
+    out[0] = m * vx - (hy * wz - hz * wy);
+    out[1] = m * vy - (hz * wx - hx * wz);
+    out[2] = m * vz - (hx * wy - hy * wx);
+    out[3] = J[0] * wx + J[3] * wy + J[6] * wz + (hy * vz - hz * vy);
+    out[4] = J[1] * wx + J[4] * wy + J[7] * wz + (hz * vx - hx * vz);
+    out[5] = J[2] * wx + J[5] * wy + J[8] * wz + (hx * vy - hy * vx);
+  };
+  double ia[6];
+  double iv[6];
+  momentum(A, ia);
+  momentum(V, iv);
+  const double vx = V[0], vy = V[1], vz = V[2], wx = V[3], wy = V[4], wz = V[5];
+  f[0] = ia[0] + wy * iv[2] - wz * iv[1];
+  f[1] = ia[1] + wz * iv[0] - wx * iv[2];
+  f[2] = ia[2] + wx * iv[1] - wy * iv[0];
+  f[3] = ia[3] + wy * iv[5] - wz * iv[4] + vy * iv[2] - vz * iv[1];
+  f[4] = ia[4] + wz * iv[3] - wx * iv[5] + vz * iv[0] - vx * iv[2];
+  f[5] = ia[5] + wx * iv[4] - wy * iv[3] + vx * iv[1] - vy * iv[0];
+}
+
+/// X_base_child = X_base_parent * X_parent_child.
+inline void Compose(const Transform& A, const Transform& B, Transform& out) {
+  const double* a = A.R.data();
+  const double* b = B.R.data();
+  double* o = out.R.data();
+  for (int c = 0; c < 3; ++c) {
+    const double b0 = b[3 * c], b1 = b[3 * c + 1], b2 = b[3 * c + 2];
+    o[3 * c] = a[0] * b0 + a[3] * b1 + a[6] * b2;
+    o[3 * c + 1] = a[1] * b0 + a[4] * b1 + a[7] * b2;
+    o[3 * c + 2] = a[2] * b0 + a[5] * b1 + a[8] * b2;
+  }
+  const double x = B.p[0], y = B.p[1], z = B.p[2];
+  out.p[0] = a[0] * x + a[3] * y + a[6] * z + A.p[0];
+  out.p[1] = a[1] * x + a[4] * y + a[7] * z + A.p[1];
+  out.p[2] = a[2] * x + a[5] * y + a[8] * z + A.p[2];
+}
+
 Status PositionPass(const Model& model, Data* data, const Eigen::Ref<const VecX>& q) {
   const auto& bodies = model.bodies();
   data->X_base_body[0] = Transform::Identity();
@@ -73,7 +154,7 @@ Status PositionPass(const Model& model, Data* data, const Eigen::Ref<const VecX>
     } else {
       X = body.X_parent_joint;
     }
-    data->X_base_body[b] = data->X_base_body[body.parent] * X;
+    Compose(data->X_base_body[body.parent], X, data->X_base_body[b]);
   }
   data->kinematics_valid = true;
   return Status::kOk;
@@ -93,8 +174,7 @@ void MotionPass(const Model& model, Data* data, const Eigen::Ref<const VecX>& q,
   A0.head<3>() = base.proper_acceleration;
   A0.tail<3>() = base.angular_acceleration;
   if constexpr (kWithInertia) {
-    const SpatialInertia& I = bodies[0].inertia;
-    data->f[0] = I * A0 + CrossForce(V0, I * V0);
+    InertialWrench(bodies[0].inertia, V0, A0, data->f[0]);
   }
   for (BodyIndex b = 1; b < model.nbodies(); ++b) {
     const Body& body = bodies[b];
@@ -106,8 +186,8 @@ void MotionPass(const Model& model, Data* data, const Eigen::Ref<const VecX>& q,
       const bool prismatic = IsPrismatic(model, body);
       const int j = body.joint;
       JointTransform(body, prismatic, q[j], &X);
-      V = X.MotionToChild(data->V[p]);
-      A = X.MotionToChild(data->A[p]);
+      MotionToChildFast(X, data->V[p], V);
+      MotionToChildFast(X, data->A[p], A);
       const int axis = prismatic ? 2 : 5;
       // A += S ddq + V x (S dq), with S the unit vector `axis`.
       const double qd = dq[j];
@@ -128,13 +208,12 @@ void MotionPass(const Model& model, Data* data, const Eigen::Ref<const VecX>& q,
       V[axis] += qd;
     } else {
       X = body.X_parent_joint;
-      V = X.MotionToChild(data->V[p]);
-      A = X.MotionToChild(data->A[p]);
+      MotionToChildFast(X, data->V[p], V);
+      MotionToChildFast(X, data->A[p], A);
     }
-    data->X_base_body[b] = data->X_base_body[p] * X;
+    Compose(data->X_base_body[p], X, data->X_base_body[b]);
     if constexpr (kWithInertia) {
-      const SpatialInertia& I = body.inertia;
-      data->f[b] = I * A + CrossForce(V, I * V);
+      InertialWrench(body.inertia, V, A, data->f[b]);
     }
   }
   data->kinematics_valid = true;
@@ -266,7 +345,7 @@ void BackwardPass(const Model& model, Data* data, std::span<const ExternalWrench
     if (body.kind == BodyJointKind::kMoving) {
       tau[body.joint] = fb[IsPrismatic(model, body) ? 2 : 5];
     }
-    data->f[body.parent] += data->X_parent_body[b].ForceToParent(fb);
+    AddForceToParent(data->X_parent_body[b], fb, data->f[body.parent]);
   }
   data->base_wrench = data->f[0];
   data->rnea_valid = true;

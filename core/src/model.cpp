@@ -157,16 +157,26 @@ Model ModelBuilder::Build(const std::string& xml, const ModelOptions& options,
                        std::to_string(in.mass) + " kg)");
     }
     const Vec3 ev = Eigen::SelfAdjointEigenSolver<Mat3>(I, Eigen::EigenvaluesOnly).eigenvalues();
-    const double scale = std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
-    const bool positive = in.mass > 0.0 ? ev.minCoeff() > 0.0 : ev.minCoeff() >= -1e-12 * scale;
-    const bool triangle = ev[0] + ev[1] >= ev[2] - 1e-9 * scale;  // ascending eigenvalues
-    if (!positive || !triangle) {
+    // A point mass (zero rotational inertia) is a legal limit; a negative principal moment is
+    // not. The tolerance absorbs the eigensolver's round-off on (near-)zero matrices.
+    const double tolerance = 1e-9 * ev.cwiseAbs().maxCoeff() + 1e-15;  // [kg m^2]
+    const bool positive = ev.minCoeff() >= -tolerance;
+    if (!positive) {
       std::ostringstream msg;
-      msg << Where(source, link_line(name)) << who << "<inertia> is not "
-          << (positive ? "physical (principal moments break the triangle inequality)"
-                       : "positive definite")
-          << ": principal moments " << ev[0] << ", " << ev[1] << ", " << ev[2] << " kg m^2";
+      msg << Where(source, link_line(name)) << who
+          << "<inertia> is not positive definite (a principal moment is negative): principal "
+             "moments "
+          << ev[0] << ", " << ev[1] << ", " << ev[2] << " kg m^2";
       throw ModelError(msg.str());
+    }
+    // Some official iCub models break the triangle inequality (no real body does); they must
+    // still load, so this is a warning that model-info prints, not an error.
+    if (ev[0] + ev[1] < ev[2] - tolerance) {  // ascending eigenvalues
+      std::ostringstream msg;
+      msg << Where(source, link_line(name)) << who
+          << "<inertia> is not physical: its principal moments " << ev[0] << ", " << ev[1] << ", "
+          << ev[2] << " kg m^2 break the triangle inequality";
+      model.warnings_.push_back(msg.str());
     }
   }
 
@@ -330,13 +340,30 @@ Model ModelBuilder::Build(const std::string& xml, const ModelOptions& options,
     model.joint_by_name_[out.name] = ji;
     model.joints_.push_back(std::move(out));
   }
-  for (const Body& b : model.bodies_) {
-    if (b.kind == BodyJointKind::kMoving && b.inertia.mass <= 0.0) {
-      const Joint& j = model.joints_[b.joint];
-      throw ModelError(Where(source, joint_line(j.name)) + "joint '" + j.name +
-                       "' moves link '" + b.name + "' (line " + std::to_string(link_line(b.name)) +
-                       "), which has no <inertial> mass, nor has any link fixed to it; a moving "
-                       "body needs inertia");
+  // A joint must move some inertia: the bodies beyond it, taken together at q = 0, need a
+  // positive moment about (or mass along) its axis. Massless links between two joints are
+  // legal (iCubNancy01's torso_1 is one); a joint that moves nothing makes M(q) singular.
+  {
+    std::vector<SpatialInertia> composite(model.bodies_.size());
+    for (BodyIndex b = model.nbodies() - 1; b >= 0; --b) {
+      composite[b] += model.bodies_[b].inertia;
+      const Body& body = model.bodies_[b];
+      if (body.kind == BodyJointKind::kMoving) {
+        const bool prismatic = model.joints_[body.joint].type == JointType::kPrismatic;
+        const double moved = prismatic ? composite[b].mass : composite[b].I(2, 2);
+        if (!(moved > 1e-12)) {
+          const Joint& j = model.joints_[body.joint];
+          throw ModelError(Where(source, joint_line(j.name)) + "joint '" + j.name +
+                           "' moves link '" + body.name + "' (line " +
+                           std::to_string(link_line(body.name)) +
+                           "), but neither it nor any link beyond it has inertia about the "
+                           "joint's axis (no <inertial>, or zero mass): a moving body needs "
+                           "inertia");
+        }
+      }
+      if (b > 0) {
+        composite[body.parent] += composite[b].ToParent(body.X_parent_joint);
+      }
     }
   }
 

@@ -92,7 +92,7 @@ struct FtSensor {
   FtFrameKind frame_kind = FtFrameKind::kChild;
   FtDirection direction = FtDirection::kChildToParent;
   Transform X_child_sensor;  ///< the <origin>; used only for frame_kind == kSensor
-  /// The measurement frame's name: child_link, parent_link, or "<sensor name>" for kSensor.
+  /// The measurement frame: child_link, parent_link, or "<sensor name>_ft_frame" for kSensor.
   FrameIndex frame = kNone;
   BodyIndex body = kNone;  ///< tree-child body of the cut (its inbound joint is the sensor joint)
   /// True when the URDF child link lies in `body` (false when the base is on the child side).
@@ -145,6 +145,9 @@ class Model {
     return all_sensor_names_;
   }
   [[nodiscard]] double total_mass() const { return total_mass_; }
+  /// Defects that do not stop the model from loading (e.g. an inertia that breaks the triangle
+  /// inequality, as some official iCub models have), each "source:line: element: what".
+  [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
 
   /// Lookups; std::nullopt when absent.
   [[nodiscard]] std::optional<JointIndex> FindJoint(std::string_view name) const;
@@ -171,6 +174,7 @@ class Model {
   std::vector<SubModel> submodels_;
   std::vector<std::string> all_sensor_names_;
   double total_mass_ = 0.0;
+  std::vector<std::string> warnings_;
   std::map<std::string, int, std::less<>> joint_by_name_, frame_by_name_, sensor_by_name_;
 };
 

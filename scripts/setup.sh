@@ -1,0 +1,129 @@
+#!/usr/bin/env bash
+# One-time setup for wbe on Debian 12 (bookworm). Safe to run again: it does nothing that is
+# already done.
+#
+#   1. Debian packages (compiler, CMake, Ninja, Eigen, urdfdom, Bullet, Cyclone DDS, GoogleTest,
+#      Google Benchmark, yaml-cpp, nlohmann-json, CLI11, Python) through apt-get. Needs root:
+#      run as root, or as a user who can sudo.
+#   2. The official iCub robot models, icub-models==3.2.0 from PyPI, into the project-local
+#      prefix .deps/icub-models (pip --target: the system Python is not touched).
+#
+# Environment: WBE_SKIP_APT=1 skips step 1; PYTHON selects the interpreter for step 2.
+# See docs/setup.md.
+set -euo pipefail
+
+readonly ICUB_MODELS_VERSION="3.2.0"
+readonly ROOT_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+readonly DEPS_DIR="${ROOT_DIR}/.deps"
+readonly ICUB_DIR="${DEPS_DIR}/icub-models"
+
+readonly APT_PACKAGES=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  libeigen3-dev liburdfdom-dev libtinyxml-dev libbullet-dev
+  cyclonedds-dev cyclonedds-tools
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  python3 python3-pip python3-venv python3-matplotlib
+)
+
+log() { printf 'setup: %s\n' "$*"; }
+die() {
+  printf 'setup: error: %s\n' "$*" >&2
+  exit 1
+}
+
+# --- 1. Debian packages -------------------------------------------------------------------
+missing_packages() {
+  local pkg status
+  for pkg in "${APT_PACKAGES[@]}"; do
+    status="$(dpkg-query -W -f='${db:Status-Status}' "${pkg}" 2>/dev/null || true)"
+    if [[ "${status}" != "installed" ]]; then
+      printf '%s\n' "${pkg}"
+    fi
+  done
+}
+
+install_apt_packages() {
+  if [[ "${WBE_SKIP_APT:-0}" == "1" ]]; then
+    log "WBE_SKIP_APT=1: not checking Debian packages"
+    return
+  fi
+  command -v dpkg-query >/dev/null || die "dpkg-query not found: this script is for Debian 12"
+  if [[ -r /etc/os-release ]]; then
+    # shellcheck disable=SC1091
+    local id version
+    id="$(. /etc/os-release && printf '%s' "${ID:-}")"
+    version="$(. /etc/os-release && printf '%s' "${VERSION_ID:-}")"
+    if [[ "${id}" != "debian" || "${version}" != "12" ]]; then
+      log "warning: written for Debian 12, this is ${id} ${version}; trying anyway"
+    fi
+  fi
+
+  local missing
+  mapfile -t missing < <(missing_packages)
+  if ((${#missing[@]} == 0)); then
+    log "Debian packages: all ${#APT_PACKAGES[@]} installed"
+    return
+  fi
+  log "Debian packages to install (${#missing[@]}): ${missing[*]}"
+
+  local -a as_root=()
+  if ((EUID != 0)); then
+    command -v sudo >/dev/null ||
+      die "not root and sudo is not installed: run this script as root (e.g. su -c $0)"
+    as_root=(sudo)
+  fi
+  local -a apt_opts=(-y -qq -o Dpkg::Use-Pty=0)
+  "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq ||
+    die "apt-get update failed (network? /etc/apt/sources.list?)"
+  "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive \
+    apt-get install "${apt_opts[@]}" --no-install-recommends "${missing[@]}" ||
+    die "apt-get install failed for: ${missing[*]}"
+
+  mapfile -t missing < <(missing_packages)
+  ((${#missing[@]} == 0)) || die "still not installed after apt-get: ${missing[*]}"
+  log "Debian packages: installed"
+}
+
+# --- 2. iCub models from PyPI -------------------------------------------------------------
+icub_models_present() {
+  [[ -d "${ICUB_DIR}/icub_models-${ICUB_MODELS_VERSION}.dist-info" &&
+    -f "${ICUB_DIR}/share/iCub/robots/iCubGenova04/model.urdf" ]]
+}
+
+install_icub_models() {
+  if icub_models_present; then
+    log "icub-models ${ICUB_MODELS_VERSION}: present in ${ICUB_DIR}"
+    return
+  fi
+  local python="${PYTHON:-python3}"
+  command -v "${python}" >/dev/null || die "${python} not found (python3 is installed in step 1)"
+  "${python}" -m pip --version >/dev/null 2>&1 ||
+    die "'${python} -m pip' does not work: install python3-pip"
+
+  log "icub-models ${ICUB_MODELS_VERSION}: installing into ${ICUB_DIR} (about 56 MB)"
+  mkdir -p "${DEPS_DIR}"
+  # Install into a scratch directory and move it into place, so an interrupted download never
+  # leaves a half-filled prefix that looks installed. --target also bypasses PEP 668's
+  # "externally managed" refusal of Debian's pip (23.0.1): nothing goes into the system Python.
+  local scratch="${ICUB_DIR}.partial"
+  rm -rf "${scratch}"
+  PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INPUT=1 "${python}" -m pip install \
+    --quiet --no-cache-dir --no-compile --no-deps --root-user-action=ignore \
+    --target "${scratch}" "icub-models==${ICUB_MODELS_VERSION}" ||
+    die "pip could not install icub-models==${ICUB_MODELS_VERSION} (network? PyPI?)"
+  [[ -f "${scratch}/share/iCub/robots/iCubGenova04/model.urdf" ]] ||
+    die "icub-models ${ICUB_MODELS_VERSION} installed, but ${scratch}/share/iCub/robots/iCubGenova04/model.urdf is missing"
+  rm -rf "${ICUB_DIR}"
+  mv "${scratch}" "${ICUB_DIR}"
+  # Under sudo, leave the prefix to the user who asked for it.
+  if ((EUID == 0)) && [[ -n "${SUDO_UID:-}" && -n "${SUDO_GID:-}" ]]; then
+    chown -R "${SUDO_UID}:${SUDO_GID}" "${DEPS_DIR}"
+  fi
+  icub_models_present || die "icub-models ${ICUB_MODELS_VERSION}: not found in ${ICUB_DIR} after install"
+  log "icub-models ${ICUB_MODELS_VERSION}: installed, robots in ${ICUB_DIR}/share/iCub/robots"
+}
+
+install_apt_packages
+install_icub_models
+log "done"

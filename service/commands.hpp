@@ -1,0 +1,25 @@
+#pragma once
+/// The `wbe` subcommands. Each lives in its own service/<name>_command.cpp (part of wbe_service),
+/// exposes one Add<Name>Command function declared here, and is registered in service/main.cpp.
+///
+/// Contract for a subcommand:
+///  * Add<Name>Command adds a CLI11 subcommand to `app` with its options and a callback.
+///  * The callback does the work (it runs inside CLI::App::parse). It reports failure by
+///    throwing: std::exception with a message that names the file/element (main prints
+///    "wbe: error: <message>" to stderr and exits 2), or CLI::RuntimeError(code) to exit with
+///    `code` silently after printing its own diagnostics.
+///  * Normal output goes to stdout; diagnostics to stderr.
+
+namespace CLI {
+class App;
+}
+
+namespace wbe::service {
+
+/// `wbe model-info`: joints, F/T sensors, sub-models and mass of a robot model (model_info.cpp).
+void AddModelInfoCommand(CLI::App& app);
+
+// Registration point: declare further subcommands here, one per file, and call them from
+// service/main.cpp.
+
+}  // namespace wbe::service
