@@ -76,3 +76,5 @@ else()
   add_dependencies(wbe_bench_pinocchio wbe_bench_core)
 endif()
 
+# The estimator benchmark (owned with core/src/estimator.cpp).
+include(${CMAKE_CURRENT_SOURCE_DIR}/estimator.cmake)

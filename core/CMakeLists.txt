@@ -4,7 +4,8 @@ add_library(wbe_core
   src/urdf_loader.cpp
   src/model.cpp
   src/dynamics.cpp
-  src/resolver.cpp)
+  src/resolver.cpp
+  src/estimator.cpp)
 add_library(wbe::core ALIAS wbe_core)
 target_include_directories(wbe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -9,8 +9,10 @@
 /// contacts (eq. 7-8) by a rank-checked least squares. tau_e = sum_c J_c^T F_c (eq. 9) and
 /// joint torques follow from RNEA with the estimated contact wrenches applied.
 ///
-/// Setup: Estimator's constructor and SetContacts-by-name may throw EstimatorError.
+/// Setup: Estimator's constructor and SetContactFrames (by name) may throw EstimatorError.
 /// Cycle:  Estimate(), SetContacts(span<const Contact>) never allocate, throw or lock.
+/// The method, the sign and frame conventions, the filters and the health rules are in
+/// docs/estimator.md.
 
 #include <memory>
 #include <span>
@@ -35,6 +37,7 @@ struct Contact {
   ContactKind kind = ContactKind::kWrench;
   Vec3 direction = Vec3::UnitZ();  ///< unit, frame coordinates; for kForceDirection only
 };
+std::string_view ToString(ContactKind kind);
 
 /// Per-sensor preprocessing, each stage optional (applied in this order to the raw reading):
 /// saturation check on the raw reading, secondary calibration, offset, temperature, low-pass.
@@ -81,14 +84,28 @@ struct EstimatorInput {
   /// angular velocity, angular acceleration. The estimator moves it to the base.
   BaseMotion imu;
   std::vector<Vec6> ft;          ///< per model.sensors(), raw, URDF frame and direction
-  std::vector<double> ft_time;   ///< per sensor: time of its latest reading [s]
-  std::vector<double> ft_temperature;  ///< per sensor [deg C]
+  /// Per sensor: time of its latest reading [s]. NaN (MakeInput's default) = no timestamp:
+  /// staleness is not checked for that sensor.
+  std::vector<double> ft_time;
+  std::vector<double> ft_temperature;  ///< per sensor [deg C]; MakeInput: reference temperature
+  /// Optional, per sensor: how many values the transport delivered (6 expected); any other
+  /// count marks the sensor kBadSize. Empty = all complete. MakeInput fills 6s.
+  std::vector<int> ft_length;
   /// Optional per-sample contact override (empty: keep the current contacts).
   std::span<const Contact> contacts_override;
 };
 
 enum class SensorHealth { kOk, kNonFinite, kSaturated, kStale, kBadSize };
 std::string_view ToString(SensorHealth health);
+
+/// Why a sub-model's estimate is (in)valid in one sample.
+enum class SubModelHealth {
+  kOk,
+  kInvalidSensor,  ///< a bounding sensor is not kOk: its contacts are withheld
+  kSingular,       ///< its contact set is rank-deficient at this sample's q: withheld
+  kRejected,       ///< the whole sample was rejected (Estimate returned an error)
+};
+std::string_view ToString(SubModelHealth health);
 
 /// Results of one sample, sized from the model and the contacts by MakeOutput (setup).
 struct EstimatorOutput {
@@ -102,6 +119,10 @@ struct EstimatorOutput {
   std::vector<SensorHealth> sensor_health;  ///< per model.sensors()
   std::vector<bool> submodel_valid;         ///< false: bounded by an invalid sensor
   std::vector<bool> joint_valid;  ///< false: its torque/tau_e depends on an invalid estimate
+  std::vector<SubModelHealth> submodel_health;  ///< per model.submodels(): why (in)valid
+  /// The base motion used (EstimatorInput::imu moved to the base link), base coordinates.
+  BaseMotion base;
+  VecX dq, ddq;  ///< nq: the joint velocities and accelerations used (input or estimated)
 };
 
 class EstimatorError : public std::runtime_error {
@@ -114,6 +135,12 @@ class Estimator {
   /// Setup: validates contacts (one set per sub-model, well-posed: unknowns <= 6, full rank),
   /// throwing EstimatorError that names the sub-model, its links and its contacts.
   Estimator(const Model& model, EstimatorOptions options);
+  /// Copies are independent (own workspace and filter state), e.g. one per thread. Setup.
+  Estimator(const Estimator& other);
+  Estimator& operator=(const Estimator& other);
+  Estimator(Estimator&& other) noexcept;
+  Estimator& operator=(Estimator&& other) noexcept;
+  ~Estimator();
 
   [[nodiscard]] EstimatorInput MakeInput() const;
   [[nodiscard]] EstimatorOutput MakeOutput() const;
@@ -126,13 +153,37 @@ class Estimator {
   /// Cycle: replaces the contacts; kIllPosed (contacts unchanged) when a sub-model's set is
   /// rank-deficient or exceeds 6 unknowns, kBadSize beyond the reserved capacity.
   [[nodiscard]] Status SetContacts(std::span<const Contact> contacts);
+  /// Setup: one full-wrench contact per named frame; throws EstimatorError (unknown frame, or
+  /// an ill-posed set: the message names the sub-model, its links and its contacts).
+  void SetContactFrames(const std::vector<std::string>& frames);
+  /// Setup: "" when `contacts` is a valid set, else the reason SetContacts would refuse it
+  /// (naming the sub-model, its links and its contacts).
+  [[nodiscard]] std::string CheckContacts(std::span<const Contact> contacts) const;
+  /// The active contacts, in the order of EstimatorOutput::contact_wrenches.
+  [[nodiscard]] std::span<const Contact> contacts() const;
+  /// Cycle: forget the filter states (F/T low-pass, derivative estimator); the next sample
+  /// restarts them.
+  void ResetFilters();
 
   /// Offset calibration: accumulate samples in a known contact condition, then offsets =
-  /// mean(measured - predicted). Setup-time API (may allocate).
-  void BeginOffsetCalibration();
+  /// mean(measured - predicted). Setup-time API (may allocate). `condition`: the contacts
+  /// through which the world holds the robot during calibration (every other frame free);
+  /// the default, empty, is a full wrench at the base link (robot on its base / a pole).
+  /// Their wrenches are solved from the model alone (whole-body balance, no F/T sensor); with
+  /// more than 6 unknowns (e.g. both soles) the minimum-norm split is used (docs/estimator.md).
+  /// Throws EstimatorError when the condition is rank-deficient.
+  void BeginOffsetCalibration(std::span<const Contact> condition = {});
+  /// kNotComputed before BeginOffsetCalibration; kBadSize / kNonFinite for a bad sample (not
+  /// used). A sensor that is not healthy in this sample is skipped for this sample only.
   [[nodiscard]] Status AddCalibrationSample(const EstimatorInput& in);
-  /// Returns offsets per sensor and installs them into the preprocessing.
+  /// Returns offsets per sensor and installs them into the preprocessing. Throws
+  /// EstimatorError naming any sensor without a healthy sample.
   std::vector<Vec6> FinishOffsetCalibration();
+  /// Offsets per model.sensors() (the FtPreprocessing::offset values). Setup.
+  [[nodiscard]] std::vector<Vec6> offsets() const;
+  /// Installs offsets (e.g. loaded from a file), one per model.sensors(); throws
+  /// EstimatorError on a wrong count or a non-finite value. Setup.
+  void SetOffsets(std::span<const Vec6> offsets);
 
   [[nodiscard]] const Model& model() const { return *model_; }
   [[nodiscard]] const EstimatorOptions& options() const { return options_; }
@@ -142,7 +193,7 @@ class Estimator {
   EstimatorOptions options_;
   // Implementation state (workspace) lives behind this pointer, allocated at setup.
   struct Impl;
-  std::shared_ptr<Impl> impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace wbe::core
