@@ -3,13 +3,28 @@
 add_library(wbe_service
   model_info.cpp
   model_loading.cpp
-  table.cpp)
+  table.cpp
+  config.cpp
+  replay.cpp
+  replay_command.cpp
+  replay_input.cpp
+  replay_output.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
 add_library(wbe::service ALIAS wbe_service)
 target_include_directories(wbe_service PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_link_libraries(wbe_service
   PUBLIC wbe::core CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE wbe::warnings)
+  PRIVATE wbe::warnings yaml-cpp OpenMP::OpenMP_CXX)
+
+# config/icub.yaml compiled into the binary (service/config.hpp: EmbeddedDefaultConfigText).
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/config/icub.yaml
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/config_embed.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/config/icub.yaml ${CMAKE_CURRENT_SOURCE_DIR}/config_embed.cmake
+  COMMENT "Embedding config/icub.yaml")
 
 add_executable(wbe main.cpp)
 target_link_libraries(wbe PRIVATE wbe::service wbe::warnings)

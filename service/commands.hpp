@@ -19,6 +19,10 @@ namespace wbe::service {
 /// `wbe model-info`: joints, F/T sensors, sub-models and mass of a robot model (model_info.cpp).
 void AddModelInfoCommand(CLI::App& app);
 
+/// `wbe replay`: the estimator over a JSONL log (replay_command.cpp, docs/replay.md).
+void AddReplayCommand(CLI::App& app);
+
+
 // Registration point: declare further subcommands here, one per file, and call them from
 // service/main.cpp.
 

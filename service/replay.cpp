@@ -1,0 +1,690 @@
+#include "service/replay.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "service/config.hpp"
+#include "service/replay_input.hpp"
+#include "service/replay_output.hpp"
+#include "wbe/core/estimator.hpp"
+#include "wbe/core/model.hpp"
+#include "wbe/core/resolver.hpp"
+
+namespace wbe::service {
+
+namespace {
+
+/// ft_time of a sensor that has never been given a reading: stale at any t.
+constexpr double kNeverRead = -1e300;
+
+std::string Join(const std::vector<std::string>& items, std::string_view separator = ", ") {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    out += (i > 0 ? std::string(separator) : std::string()) + items[i];
+  }
+  return out;
+}
+
+std::string FormatSeconds(double value) {
+  std::ostringstream s;
+  s.precision(6);
+  s << value;
+  return s.str();
+}
+
+/// Sub-models and their links, for the "no contacts" message.
+std::string DescribeSubModels(const core::Model& model) {
+  std::vector<std::string> parts;
+  for (const core::SubModel& sub : model.submodels()) {
+    std::vector<std::string> links;
+    for (const core::BodyIndex b : sub.bodies) {
+      for (const std::string& link : model.bodies()[static_cast<std::size_t>(b)].links) {
+        links.push_back(link);
+      }
+    }
+    if (links.size() > 6) {
+      const std::size_t more = links.size() - 6;
+      links.resize(6);
+      links.push_back("... (" + std::to_string(more) + " more)");
+    }
+    parts.push_back("'" + sub.name + "' (" + Join(links) + ")");
+  }
+  return Join(parts, "; ");
+}
+
+/// Flags override the config: the result carries "command line" locations for messages.
+void ApplyFlags(const ReplayOptions& options, Config* config) {
+  const auto flag_location = [](const std::string& flag, std::size_t index) {
+    ConfigLocation where;
+    where.file = "command line";
+    where.key = flag + (index == std::string::npos ? "" : "[" + std::to_string(index) + "]");
+    return where;
+  };
+  if (!options.model.empty()) {
+    config->robot.model = options.model;
+    config->robot.model_where = flag_location("--model", std::string::npos);
+  }
+  if (options.base_frame) {
+    config->robot.base_frame = *options.base_frame;
+    config->robot.base_frame_where = flag_location("--base-frame", std::string::npos);
+  }
+  if (options.sensors) {
+    config->robot.sensors = *options.sensors;
+    config->robot.sensors_where.clear();
+    for (std::size_t i = 0; i < options.sensors->size(); ++i) {
+      config->robot.sensors_where.push_back(flag_location("--sensors", i));
+    }
+  }
+  if (options.contacts) {
+    std::vector<ContactConfig> contacts;
+    for (std::size_t i = 0; i < options.contacts->size(); ++i) {
+      ContactConfig contact;
+      contact.frame = (*options.contacts)[i];
+      contact.where = flag_location("--contacts", i);
+      for (const ContactConfig& other : contacts) {
+        if (other.frame == contact.frame) {
+          throw ReplayError("--contacts: frame '" + contact.frame + "' is listed twice");
+        }
+      }
+      contacts.push_back(std::move(contact));
+    }
+    config->estimator.contacts = std::move(contacts);
+    config->estimator.contacts_where = flag_location("--contacts", std::string::npos);
+  }
+}
+
+/// Everything one run needs, built at setup.
+struct ReplaySetup {
+  Config config;
+  std::unique_ptr<core::Model> model;
+  core::EstimatorOptions estimator_options;
+  bool sequential = false;
+  std::string sequential_reason;
+  std::vector<std::string> notes;  ///< printed once on stderr
+};
+
+ReplaySetup Setup(const ReplayOptions& options) {
+  ReplaySetup setup;
+  if (!options.config.empty()) {
+    setup.config = LoadConfig(options.config);
+  } else if (options.model.empty()) {
+    setup.config = LoadDefaultConfig();
+    setup.notes.push_back("no --config and no --model: using the default configuration " +
+                          setup.config.source);
+  } else {
+    setup.config.source = "command line";
+    setup.config.limbs = DefaultIcubLimbs();  // unused by replay, not validated
+  }
+  Config& config = setup.config;
+  ApplyFlags(options, &config);
+
+  // A flag's path is relative to the working directory; the config's to its file (LoadConfig).
+  std::filesystem::path urdf;
+  if (!options.model.empty()) {
+    try {
+      urdf = core::ResolveRobotModel(options.model);
+    } catch (const std::exception& e) {
+      throw ReplayError(std::string("--model: ") + e.what());
+    }
+  } else {
+    if (config.robot.model.empty()) {
+      throw ReplayError(config.source + ": no robot model: give --model or robot.model");
+    }
+    urdf = ResolveModelPath(config);
+  }
+
+  // Names first, against the model with every sensor and the URDF root, so that a bad name
+  // gets a message that points at the flag or the config line; then the model for the run.
+  {
+    const core::Model names = core::Model::FromUrdfFile(urdf);
+    ValidationOptions validation;
+    validation.check_default_limbs = false;  // replay does not use limbs
+    ValidateAgainstModel(config, names, validation);
+  }
+  setup.model =
+      std::make_unique<core::Model>(core::Model::FromUrdfFile(urdf, MakeModelOptions(config)));
+  const core::Model& model = *setup.model;
+
+  if (!config.estimator.contacts || config.estimator.contacts->empty()) {
+    throw ReplayError("no contact frames: give --contacts (one frame per sub-model) or "
+                      "estimator.contacts in --config. The sub-models of " + urdf.string() +
+                      " with sensors [" +
+                      Join([&] {
+                        std::vector<std::string> names;
+                        for (const core::FtSensor& s : model.sensors()) {
+                          names.push_back(s.name);
+                        }
+                        return names;
+                      }()) +
+                      "] are: " + DescribeSubModels(model));
+  }
+  setup.estimator_options = MakeEstimatorOptions(config, model);
+  // The replay format's `base` record is the motion of the base frame itself.
+  if (!config.estimator.imu_frame.empty() && config.estimator.imu_frame != model.base_link()) {
+    setup.notes.push_back(config.estimator.imu_frame_where.Describe() + ": imu_frame '" +
+                          config.estimator.imu_frame +
+                          "' is not used by replay: the input's base record is the motion of "
+                          "the base frame '" + model.base_link() + "'");
+  }
+  setup.estimator_options.imu_frame = core::kNone;
+
+  if (config.estimator.derivatives == core::DerivativeSource::kEstimate) {
+    setup.sequential = true;
+    setup.sequential_reason = "estimator.derivatives is 'estimate' (a causal filter over q)";
+    setup.notes.push_back("dq and ddq of the input are ignored: estimator.derivatives is "
+                          "'estimate'");
+  }
+  for (const FtConfig& ft : config.ft) {
+    if (ft.preprocessing.lowpass_cutoff_hz > 0.0 && model.FindSensor(ft.sensor)) {
+      setup.sequential = true;
+      setup.sequential_reason = ft.where.Describe() + ": a low-pass filter on " + ft.sensor;
+    }
+  }
+  if (setup.sequential) {
+    setup.notes.push_back("samples depend on each other (" + setup.sequential_reason +
+                          "): estimating in order on one thread");
+  }
+  return setup;
+}
+
+/// One input line's buffers; reused from chunk to chunk.
+struct Slot {
+  std::string_view line;  ///< into LineReader's block, valid for the chunk
+  std::size_t line_number = 0;
+  ReplaySample sample;
+  core::EstimatorOutput output;
+  bool parsed = false;
+  bool deferred = false;  ///< needs readings held from earlier lines (or runs in order)
+  bool rejected = false;
+  bool flagged = false;
+  std::string text;     ///< the output record
+  std::string message;  ///< for stderr, when rejected or flagged
+};
+
+/// Reads lines in blocks, without copying each line: the views it returns stay valid until
+/// the next call. Memory: one block, grown to hold the longest chunk of lines.
+class LineReader {
+ public:
+  explicit LineReader(std::istream& in) : in_(in), block_(1 << 20) {}
+
+  /// Up to `max_lines` lines (without '\n' or a trailing '\r'); fewer only at the end.
+  std::size_t Next(std::size_t max_lines, std::vector<std::string_view>* lines) {
+    lines->clear();
+    // Keep the unread tail, move it to the front.
+    std::memmove(block_.data(), block_.data() + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+    std::size_t scan = 0;
+    while (lines->size() < max_lines) {
+      const char* base = block_.data();
+      const void* newline = std::memchr(base + scan, '\n', end_ - scan);
+      if (newline != nullptr) {
+        const auto at = static_cast<std::size_t>(static_cast<const char*>(newline) - base);
+        Push(begin_, at, lines);
+        begin_ = at + 1;
+        scan = begin_;
+        continue;
+      }
+      scan = end_;
+      if (eof_) {
+        if (begin_ < end_) {  // a last line without '\n'
+          Push(begin_, end_, lines);
+          begin_ = end_;
+        }
+        break;
+      }
+      if (end_ == block_.size()) {
+        // Views into the block must survive growth: rebase them.
+        const char* old = block_.data();
+        block_.resize(block_.size() * 2);
+        for (std::string_view& line : *lines) {
+          line = {block_.data() + (line.data() - old), line.size()};
+        }
+      }
+      in_.read(block_.data() + end_, static_cast<std::streamsize>(block_.size() - end_));
+      const auto got = static_cast<std::size_t>(in_.gcount());
+      end_ += got;
+      bytes_ += got;
+      if (got == 0 || !in_) {
+        eof_ = true;
+      }
+    }
+    return lines->size();
+  }
+
+  [[nodiscard]] std::uintmax_t bytes() const { return bytes_; }
+
+ private:
+  void Push(std::size_t from, std::size_t to, std::vector<std::string_view>* lines) {
+    if (to > from && block_[to - 1] == '\r') {
+      --to;
+    }
+    lines->emplace_back(block_.data() + from, to - from);
+  }
+
+  std::istream& in_;
+  std::vector<char> block_;
+  std::size_t begin_ = 0;  ///< first unread byte
+  std::size_t end_ = 0;    ///< end of the data read
+  bool eof_ = false;
+  std::uintmax_t bytes_ = 0;
+};
+
+/// Writes finished chunks on its own thread, so that the next chunk is estimated while the
+/// previous one is written (writing took a fifth of a one-thread run). One chunk in flight.
+class AsyncWriter {
+ public:
+  explicit AsyncWriter(std::ostream& out) : out_(out), thread_([this] { Loop(); }) {}
+  ~AsyncWriter() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  AsyncWriter(const AsyncWriter&) = delete;
+  AsyncWriter& operator=(const AsyncWriter&) = delete;
+
+  /// Hands over `texts` (one record each; swapped, so the caller gets recycled strings back)
+  /// once the previous chunk is written. Throws ReplayError when a write failed.
+  void Submit(std::vector<std::string>* texts, std::size_t count, std::size_t last_line) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    idle_.wait(lock, [this] { return !busy_; });
+    ThrowIfFailed();
+    texts_.swap(*texts);
+    if (texts->size() < texts_.size()) {
+      texts->resize(texts_.size());
+    }
+    count_ = count;
+    last_line_ = last_line;
+    busy_ = true;
+    lock.unlock();
+    wake_.notify_all();
+  }
+
+  /// Waits for the last chunk and flushes. Throws ReplayError when a write failed.
+  void Finish() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    idle_.wait(lock, [this] { return !busy_; });
+    ThrowIfFailed();
+    out_.flush();
+    if (!out_) {
+      throw ReplayError("cannot write the output (at the end)");
+    }
+  }
+
+ private:
+  void ThrowIfFailed() const {
+    if (failed_after_ > 0) {
+      throw ReplayError("cannot write the output (after input line " +
+                        std::to_string(failed_after_) + ")");
+    }
+  }
+
+  void Loop() {
+    std::string buffer;
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      wake_.wait(lock, [this] { return busy_ || stop_; });
+      if (!busy_) {
+        return;
+      }
+      lock.unlock();
+      buffer.clear();
+      for (std::size_t i = 0; i < count_; ++i) {
+        buffer += texts_[i];
+        buffer += '\n';
+      }
+      out_.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+      const bool ok = static_cast<bool>(out_);
+      lock.lock();
+      if (!ok && failed_after_ == 0) {
+        failed_after_ = last_line_;
+      }
+      busy_ = false;
+      idle_.notify_all();
+    }
+  }
+
+  std::ostream& out_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::condition_variable idle_;
+  std::vector<std::string> texts_;
+  std::size_t count_ = 0;
+  std::size_t last_line_ = 0;
+  std::size_t failed_after_ = 0;
+  bool busy_ = false;
+  bool stop_ = false;
+  std::thread thread_;  ///< last: starts after the members it uses
+};
+
+class Progress {
+ public:
+  Progress(bool enabled, std::ostream& err, std::uintmax_t total_bytes)
+      : enabled_(enabled), err_(err), total_bytes_(total_bytes) {}
+
+  void Update(std::size_t lines, std::uintmax_t bytes, bool force = false) {
+    if (!enabled_) {
+      return;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_ < std::chrono::milliseconds(250)) {
+      return;
+    }
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    std::ostringstream line;
+    line << "\r\033[Kwbe replay: " << lines << " lines";
+    if (total_bytes_ > 0) {
+      line << " (" << static_cast<int>(100.0 * static_cast<double>(bytes) /
+                                       static_cast<double>(total_bytes_))
+           << "%)";
+    }
+    if (elapsed > 0.0) {
+      line << ", " << static_cast<long long>(static_cast<double>(lines) / elapsed)
+           << " lines/s";
+    }
+    err_ << line.str() << std::flush;
+    shown_ = true;
+  }
+
+  /// Clears the progress line before a message.
+  void Clear() {
+    if (shown_) {
+      err_ << "\r\033[K";
+      shown_ = false;
+    }
+  }
+
+ private:
+  bool enabled_;
+  std::ostream& err_;
+  std::uintmax_t total_bytes_;
+  bool shown_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_{};
+};
+
+std::string HealthMessage(const core::Model& model, const ReplaySample& sample,
+                          const core::EstimatorOutput& out, double stale_after) {
+  std::vector<std::string> parts;
+  for (std::size_t s = 0; s < out.sensor_health.size(); ++s) {
+    const core::SensorHealth health = out.sensor_health[s];
+    if (health == core::SensorHealth::kOk) {
+      continue;
+    }
+    std::string part = "sensor '" + model.sensors()[s].name + "' ";
+    if (health == core::SensorHealth::kStale) {
+      const double last = sample.input.ft_time[s];
+      if (last <= kNeverRead) {
+        part += "stale (no reading yet)";
+      } else {
+        part += "stale (last reading at t=" + FormatSeconds(last) + ", " +
+                FormatSeconds(sample.input.t - last) + " s old > stale_after " +
+                FormatSeconds(stale_after) + " s)";
+      }
+    } else if (health == core::SensorHealth::kSaturated) {
+      part += "saturated (a raw component reached its ft.<sensor>.saturation limit)";
+    } else {
+      part += std::string(core::ToString(health));
+    }
+    parts.push_back(part);
+  }
+  for (std::size_t m = 0; m < out.submodel_health.size(); ++m) {
+    if (out.submodel_health[m] == core::SubModelHealth::kSingular) {
+      parts.push_back("sub-model '" + model.submodels()[m].name +
+                      "': its contact set is singular at this configuration");
+    }
+  }
+  return "flagged: " + Join(parts, "; ") +
+         "; the estimates that depend on it are withheld (null)";
+}
+
+}  // namespace
+
+ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
+                        const std::string& input_name, std::ostream& out, std::ostream& err) {
+  ReplaySetup setup = Setup(options);
+  const core::Model& model = *setup.model;
+  for (const std::string& note : setup.notes) {
+    err << "wbe replay: note: " << note << '\n';
+  }
+
+  const int max_threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  const int estimate_threads = setup.sequential ? 1 : std::max(1, max_threads);
+  const int parse_threads = std::max(1, max_threads);
+
+  // One estimator and one parser per thread: Estimator is not thread-safe.
+  std::vector<std::unique_ptr<core::Estimator>> estimators;
+  for (int i = 0; i < estimate_threads; ++i) {
+    try {
+      estimators.push_back(std::make_unique<core::Estimator>(model, setup.estimator_options));
+    } catch (const core::EstimatorError& e) {
+      throw ReplayError(setup.config.estimator.contacts_where.Describe() + ": " + e.what());
+    }
+  }
+  std::vector<std::unique_ptr<ReplayLineParser>> parsers;
+  for (int i = 0; i < parse_threads; ++i) {
+    parsers.push_back(std::make_unique<ReplayLineParser>(model));
+  }
+  const EstimateWriter writer(model);
+
+  const std::size_t chunk = std::max<std::size_t>(1, options.chunk_lines);
+  std::vector<Slot> slots(chunk);
+  for (Slot& slot : slots) {
+    slot.sample = MakeReplaySample(*estimators.front());
+    slot.output = estimators.front()->MakeOutput();
+  }
+
+  const std::size_t nsensors = model.sensors().size();
+  std::vector<core::Vec6> last_ft(nsensors, core::Vec6::Zero());
+  std::vector<double> last_time(nsensors, kNeverRead);
+  std::vector<double> temperature(nsensors, 25.0);
+  for (std::size_t s = 0; s < nsensors && s < setup.estimator_options.ft.size(); ++s) {
+    // The format carries no temperature: the reference one makes the correction zero.
+    temperature[s] = setup.estimator_options.ft[s].reference_temperature;
+  }
+  std::vector<char> unused_noted(model.all_sensor_names().size(), 0);
+
+  std::uintmax_t total_bytes = 0;
+  if (options.progress && options.input != "-") {
+    std::error_code ec;
+    total_bytes = std::filesystem::file_size(options.input, ec);
+    if (ec) {
+      total_bytes = 0;
+    }
+  }
+  Progress progress(options.progress, err, total_bytes);
+
+  // Estimates one parsed slot whose ft readings, times and temperatures are filled in.
+  const auto estimate = [&](Slot& slot, core::Estimator& estimator) {
+    // A line's contacts override holds for that line only (EstimatorInput::contacts_override).
+    const core::Status status = estimator.Estimate(slot.sample.input, &slot.output);
+    if (status != core::Status::kOk) {
+      std::string reason = "estimator: " + std::string(core::ToString(status));
+      if (status == core::Status::kIllPosed && slot.sample.has_contacts) {
+        reason = "contacts: " + estimator.CheckContacts(slot.sample.contacts);
+      } else if (status == core::Status::kBadSize && slot.sample.has_contacts) {
+        reason = "contacts: more contacts than the estimator reserved room for";
+      }
+      slot.rejected = true;
+      slot.sample.error = reason;
+      EstimateWriter::AppendError(true, slot.sample.input.t, reason, &slot.text);
+      slot.message = "error: " + reason;
+      return;
+    }
+    slot.flagged = writer.AppendEstimate(slot.sample.input.t, slot.output, &slot.text);
+    if (slot.flagged) {
+      slot.message =
+          HealthMessage(model, slot.sample, slot.output, setup.estimator_options.stale_after);
+    }
+  };
+
+  ReplaySummary summary;
+  summary.threads = estimate_threads;
+  summary.sequential = setup.sequential;
+  const auto start = std::chrono::steady_clock::now();
+  LineReader reader(in);
+  std::vector<std::string_view> lines;
+  lines.reserve(chunk);
+  std::vector<std::string> texts(chunk);
+  AsyncWriter writer_thread(out);
+  std::size_t line_number = 0;
+
+  while (reader.Next(chunk, &lines) > 0) {
+    const std::size_t n = lines.size();
+    const auto count = static_cast<long>(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      slots[i].line = lines[i];
+      slots[i].line_number = ++line_number;
+    }
+
+    // 1. Parse every line, and estimate at once those that carry every sensor's reading (the
+    //    usual case): lines are independent, so any thread takes any line.
+#pragma omp parallel for num_threads(parse_threads) schedule(dynamic, 16)
+    for (long i = 0; i < count; ++i) {
+      Slot& slot = slots[static_cast<std::size_t>(i)];
+      const auto tid = static_cast<std::size_t>(omp_get_thread_num());
+      slot.text.clear();
+      slot.rejected = false;
+      slot.flagged = false;
+      slot.parsed = parsers[tid]->Parse(slot.line, &slot.sample);
+      if (!slot.parsed) {
+        slot.rejected = true;
+        slot.deferred = false;
+        EstimateWriter::AppendError(slot.sample.has_t, slot.sample.input.t, slot.sample.error,
+                                    &slot.text);
+        slot.message = "error: " + slot.sample.error;
+        continue;
+      }
+      const auto& present = slot.sample.ft_present;
+      slot.deferred = setup.sequential ||
+                      std::find(present.begin(), present.end(), 0) != present.end();
+      if (!slot.deferred) {
+        core::EstimatorInput& input = slot.sample.input;
+        for (std::size_t s = 0; s < nsensors; ++s) {
+          input.ft_time[s] = input.t;
+          input.ft_temperature[s] = temperature[s];
+        }
+        estimate(slot, *estimators[tid]);
+      }
+    }
+
+    // 2. In order: a sensor missing from a line keeps its last reading and that reading's
+    //    time, so that the estimator sees it go stale.
+    bool any_deferred = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      Slot& slot = slots[i];
+      if (!slot.parsed) {
+        continue;
+      }
+      any_deferred = any_deferred || slot.deferred;
+      core::EstimatorInput& input = slot.sample.input;
+      for (std::size_t s = 0; s < nsensors; ++s) {
+        if (slot.sample.ft_present[s] != 0) {
+          last_ft[s] = input.ft[s];
+          last_time[s] = input.t;
+        } else {
+          input.ft[s] = last_ft[s];
+        }
+        input.ft_time[s] = last_time[s];
+        input.ft_temperature[s] = temperature[s];
+      }
+      for (const int unused : slot.sample.unused_sensors_given) {
+        auto& noted = unused_noted[static_cast<std::size_t>(unused)];
+        if (noted == 0) {
+          noted = 1;
+          progress.Clear();
+          err << "wbe replay: note: " << input_name << ":" << slot.line_number
+              << ": readings of F/T sensor '"
+              << model.all_sensor_names()[static_cast<std::size_t>(unused)]
+              << "' are ignored: it is not among the sensors in use (--sensors)\n";
+        }
+      }
+    }
+
+    // 3. The lines that needed held readings (in parallel), or every line in order when
+    //    samples depend on each other.
+    if (any_deferred) {
+#pragma omp parallel for num_threads(estimate_threads) schedule(dynamic, 4)
+      for (long i = 0; i < count; ++i) {
+        Slot& slot = slots[static_cast<std::size_t>(i)];
+        if (slot.parsed && slot.deferred) {
+          estimate(slot, *estimators[static_cast<std::size_t>(omp_get_thread_num())]);
+        }
+      }
+    }
+
+    // 4. Report in input order, and write (on the writer thread, while the next chunk runs).
+    for (std::size_t i = 0; i < n; ++i) {
+      Slot& slot = slots[i];
+      if (slot.rejected || slot.flagged) {
+        progress.Clear();
+        err << input_name << ":" << slot.line_number << ": " << slot.message << '\n';
+        summary.rejected += slot.rejected ? 1 : 0;
+        summary.flagged += slot.flagged ? 1 : 0;
+      }
+      texts[i].swap(slot.text);
+    }
+    writer_thread.Submit(&texts, n, line_number);
+    summary.lines += n;
+    progress.Update(summary.lines, reader.bytes());
+  }
+  writer_thread.Finish();
+  if (in.bad()) {
+    throw ReplayError(input_name + ": read error after line " + std::to_string(line_number));
+  }
+  progress.Update(summary.lines, reader.bytes(), true);
+  progress.Clear();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+int RunReplayCommand(const ReplayOptions& options, std::ostream& err) {
+  try {
+    std::ifstream input_file;
+    std::istream* in = &std::cin;
+    std::string input_name = "<stdin>";
+    if (options.input != "-") {
+      input_file.open(options.input, std::ios::binary);
+      if (!input_file) {
+        throw ReplayError("--input: cannot open '" + options.input + "'");
+      }
+      in = &input_file;
+      input_name = options.input;
+    }
+    std::ofstream output_file;
+    std::ostream* out = &std::cout;
+    if (options.output != "-") {
+      output_file.open(options.output, std::ios::binary | std::ios::trunc);
+      if (!output_file) {
+        throw ReplayError("--output: cannot create '" + options.output + "'");
+      }
+      out = &output_file;
+    }
+    const ReplaySummary summary = RunReplay(options, *in, input_name, *out, err);
+    err << "wbe replay: " << summary.lines << " lines, " << summary.rejected << " rejected, "
+        << summary.flagged << " flagged; " << summary.threads << " thread"
+        << (summary.threads == 1 ? "" : "s") << (summary.sequential ? " (sequential)" : "")
+        << ", " << FormatSeconds(summary.seconds) << " s\n";
+    return summary.ExitCode();
+  } catch (const std::exception& e) {
+    err << "wbe replay: error: " << e.what() << '\n';
+    return 2;
+  }
+}
+
+}  // namespace wbe::service

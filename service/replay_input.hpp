@@ -1,0 +1,67 @@
+#pragma once
+/// Parsing one line of a replay input (docs/replay.md, /work/shared/spec/replay-format.md) into
+/// an EstimatorInput, with the strict checks the format asks for: unknown joint or sensor
+/// names, a missing joint in q, a wrong-length vector, a non-finite number, a wrong type, a
+/// duplicate key and malformed JSON each reject the line with a reason that names the key.
+///
+/// The parser is a streaming (SAX) parser: it builds no JSON tree and, once its buffers have
+/// grown to the longest line seen, allocates only for error messages. One parser per thread.
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "wbe/core/estimator.hpp"
+#include "wbe/core/model.hpp"
+
+namespace wbe::service {
+
+/// One parsed input line.
+struct ReplaySample {
+  /// t, q, dq (0 when absent), ddq (0 when absent), imu (the base record), ft (the readings
+  /// given on this line; the others are left as they were). ft_time and ft_temperature are
+  /// not touched: the replay loop fills them (see docs/replay.md, "Staleness").
+  core::EstimatorInput input;
+  std::vector<char> ft_present;  ///< per model.sensors(): given on this line
+  bool has_t = false;            ///< false: `t` is unknown (written as null on error)
+  bool has_contacts = false;     ///< the line overrides the contacts
+  std::vector<core::Contact> contacts;  ///< the override, when has_contacts
+  /// Names of URDF F/T sensors that are not in use but were given readings (ignored).
+  std::vector<int> unused_sensors_given;  ///< indexes into model.all_sensor_names()
+  std::string error;                      ///< empty: the line is good
+};
+
+/// Setup: sizes a sample for the model (call once per slot; Parse reuses it).
+ReplaySample MakeReplaySample(const core::Estimator& estimator);
+
+class ReplayLineParser {
+ public:
+  /// Setup. `model` must outlive the parser.
+  explicit ReplayLineParser(const core::Model& model);
+  ~ReplayLineParser();
+  ReplayLineParser(const ReplayLineParser&) = delete;
+  ReplayLineParser& operator=(const ReplayLineParser&) = delete;
+
+  /// Parses one line; returns false with sample->error set (and sample->t / has_t when `t`
+  /// was readable) when the line is rejected.
+  bool Parse(std::string_view line, ReplaySample* sample);
+
+  /// Checks a contact set (an override) for the shape the estimator needs: at least one
+  /// contact and at most 6 unknowns per sub-model. Returns an empty string or the reason,
+  /// naming the sub-model and its links.
+  [[nodiscard]] std::string CheckContactSet(const std::vector<core::Contact>& contacts) const;
+
+ private:
+  struct Handler;
+  const core::Model* model_;
+  std::unordered_map<std::string, int> joint_index_;
+  std::unordered_map<std::string, int> sensor_index_;         ///< used sensors
+  std::unordered_map<std::string, int> unused_sensor_index_;  ///< all_sensor_names() index
+  std::unordered_map<std::string, int> frame_index_;
+  std::unique_ptr<Handler> handler_;
+  std::string key_buffer_;  ///< the JSON reader's string buffer
+};
+
+}  // namespace wbe::service
