@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cmath>
@@ -212,73 +213,154 @@ struct Slot {
   std::string message;  ///< for stderr, when rejected or flagged
 };
 
-/// Reads lines in blocks, without copying each line: the views it returns stay valid until
-/// the next call. Memory: one block, grown to hold the longest chunk of lines.
-class LineReader {
+/// Reads chunks of lines on its own thread, one chunk ahead of the estimation, without copying
+/// each line: a chunk's lines are views into its block, valid until the next call to Next.
+/// Two blocks alternate; each grows to hold the longest chunk seen, so memory stays bounded.
+class AsyncReader {
  public:
-  explicit LineReader(std::istream& in) : in_(in), block_(1 << 20) {}
+  AsyncReader(std::istream& in, std::string name, std::size_t max_lines)
+      : in_(in), name_(std::move(name)), max_lines_(max_lines), thread_([this] { Loop(); }) {}
+  ~AsyncReader() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+  }
+  AsyncReader(const AsyncReader&) = delete;
+  AsyncReader& operator=(const AsyncReader&) = delete;
 
-  /// Up to `max_lines` lines (without '\n' or a trailing '\r'); fewer only at the end.
-  std::size_t Next(std::size_t max_lines, std::vector<std::string_view>* lines) {
-    lines->clear();
-    // Keep the unread tail, move it to the front.
-    std::memmove(block_.data(), block_.data() + begin_, end_ - begin_);
-    end_ -= begin_;
-    begin_ = 0;
+  /// The next chunk: up to max_lines lines without '\n' or a trailing '\r'; empty at the end.
+  /// Releases the previous chunk. Throws ReplayError on a read error.
+  const std::vector<std::string_view>& Next() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (held_ >= 0) {
+      buffers_[held_].filled = false;
+      held_ = -1;
+      changed_.notify_all();
+    }
+    changed_.wait(lock, [this] { return buffers_[next_].filled; });
+    held_ = next_;
+    next_ ^= 1;
+    if (!error_.empty()) {
+      throw ReplayError(error_);
+    }
+    return buffers_[held_].lines;
+  }
+
+  /// Bytes read so far (for the progress line).
+  [[nodiscard]] std::uintmax_t bytes() const { return bytes_.load(); }
+
+ private:
+  struct Buffer {
+    std::vector<char> block = std::vector<char>(1 << 20);
+    std::size_t data_end = 0;   ///< bytes in the block
+    std::size_t lines_end = 0;  ///< end of the last complete line; the rest is carried over
+    std::vector<std::pair<std::size_t, std::size_t>> spans;
+    std::vector<std::string_view> lines;
+    bool filled = false;
+  };
+
+  void Loop() {
+    int index = 0;
+    const Buffer* previous = nullptr;
+    while (true) {
+      Buffer& b = buffers_[index];
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [&] { return !b.filled || stop_; });
+        if (stop_) {
+          return;
+        }
+      }
+      Fill(previous, &b);
+      const bool last = b.lines.empty();
+      {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        b.filled = true;
+      }
+      changed_.notify_all();
+      if (last) {
+        return;
+      }
+      previous = &b;
+      index ^= 1;
+    }
+  }
+
+  /// Fills `b` with the partial line left in `previous`, then reads until max_lines lines.
+  /// `previous` may be in use by the main thread, which only reads its complete lines.
+  void Fill(const Buffer* previous, Buffer* b) {
+    b->spans.clear();
+    b->lines.clear();
+    const std::size_t carry = previous == nullptr ? 0 : previous->data_end - previous->lines_end;
+    if (b->block.size() < 2 * carry) {
+      b->block.resize(2 * carry);
+    }
+    if (carry > 0) {
+      std::memcpy(b->block.data(), previous->block.data() + previous->lines_end, carry);
+    }
+    b->data_end = carry;
+    std::size_t line_start = 0;
     std::size_t scan = 0;
-    while (lines->size() < max_lines) {
-      const char* base = block_.data();
-      const void* newline = std::memchr(base + scan, '\n', end_ - scan);
+    while (b->spans.size() < max_lines_) {
+      const void* newline = std::memchr(b->block.data() + scan, '\n', b->data_end - scan);
       if (newline != nullptr) {
-        const auto at = static_cast<std::size_t>(static_cast<const char*>(newline) - base);
-        Push(begin_, at, lines);
-        begin_ = at + 1;
-        scan = begin_;
+        const auto at =
+            static_cast<std::size_t>(static_cast<const char*>(newline) - b->block.data());
+        b->spans.emplace_back(line_start, at);
+        line_start = at + 1;
+        scan = line_start;
         continue;
       }
-      scan = end_;
+      scan = b->data_end;
       if (eof_) {
-        if (begin_ < end_) {  // a last line without '\n'
-          Push(begin_, end_, lines);
-          begin_ = end_;
+        if (line_start < b->data_end) {  // a last line without '\n'
+          b->spans.emplace_back(line_start, b->data_end);
+          line_start = b->data_end;
         }
         break;
       }
-      if (end_ == block_.size()) {
-        // Views into the block must survive growth: rebase them.
-        const char* old = block_.data();
-        block_.resize(block_.size() * 2);
-        for (std::string_view& line : *lines) {
-          line = {block_.data() + (line.data() - old), line.size()};
-        }
+      if (b->data_end == b->block.size()) {
+        b->block.resize(b->block.size() * 2);
       }
-      in_.read(block_.data() + end_, static_cast<std::streamsize>(block_.size() - end_));
+      in_.read(b->block.data() + b->data_end,
+               static_cast<std::streamsize>(b->block.size() - b->data_end));
       const auto got = static_cast<std::size_t>(in_.gcount());
-      end_ += got;
+      b->data_end += got;
       bytes_ += got;
+      if (in_.bad()) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        error_ = name_ + ": read error after " + std::to_string(bytes_.load()) + " bytes";
+      }
       if (got == 0 || !in_) {
         eof_ = true;
       }
     }
-    return lines->size();
-  }
-
-  [[nodiscard]] std::uintmax_t bytes() const { return bytes_; }
-
- private:
-  void Push(std::size_t from, std::size_t to, std::vector<std::string_view>* lines) {
-    if (to > from && block_[to - 1] == '\r') {
-      --to;
+    b->lines_end = line_start;
+    for (const auto& [from, to] : b->spans) {
+      std::size_t end = to;
+      if (end > from && b->block[end - 1] == '\r') {
+        --end;
+      }
+      b->lines.emplace_back(b->block.data() + from, end - from);
     }
-    lines->emplace_back(block_.data() + from, to - from);
   }
 
   std::istream& in_;
-  std::vector<char> block_;
-  std::size_t begin_ = 0;  ///< first unread byte
-  std::size_t end_ = 0;    ///< end of the data read
-  bool eof_ = false;
-  std::uintmax_t bytes_ = 0;
+  const std::string name_;
+  const std::size_t max_lines_;
+  Buffer buffers_[2];
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  int held_ = -1;  ///< the buffer the main thread is using
+  int next_ = 0;   ///< the buffer it gets next
+  bool stop_ = false;
+  bool eof_ = false;  ///< reader thread only
+  std::string error_;
+  std::atomic<std::uintmax_t> bytes_{0};
+  std::thread thread_;  ///< last: starts after the members it uses
 };
 
 /// Writes finished chunks on its own thread, so that the next chunk is estimated while the
@@ -537,14 +619,16 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
   summary.threads = estimate_threads;
   summary.sequential = setup.sequential;
   const auto start = std::chrono::steady_clock::now();
-  LineReader reader(in);
-  std::vector<std::string_view> lines;
-  lines.reserve(chunk);
   std::vector<std::string> texts(chunk);
   AsyncWriter writer_thread(out);
+  AsyncReader reader(in, input_name, chunk);
   std::size_t line_number = 0;
 
-  while (reader.Next(chunk, &lines) > 0) {
+  while (true) {
+    const std::vector<std::string_view>& lines = reader.Next();
+    if (lines.empty()) {
+      break;
+    }
     const std::size_t n = lines.size();
     const auto count = static_cast<long>(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -644,9 +728,6 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
     progress.Update(summary.lines, reader.bytes());
   }
   writer_thread.Finish();
-  if (in.bad()) {
-    throw ReplayError(input_name + ": read error after line " + std::to_string(line_number));
-  }
   progress.Update(summary.lines, reader.bytes(), true);
   progress.Clear();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

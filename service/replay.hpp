@@ -2,9 +2,10 @@
 /// `wbe replay`: the estimator over a recorded JSONL log, without DDS. Implements
 /// /work/shared/spec/replay-format.md; the choices the spec leaves open are in docs/replay.md.
 ///
-/// The input is streamed in chunks of lines: each chunk is parsed and estimated in parallel
-/// with OpenMP (one estimator per thread, built at setup) and written in input order. Memory is
-/// bounded by the chunk, whatever the length of the log.
+/// The input is streamed in chunks of lines: a reader thread reads one chunk ahead, each chunk
+/// is parsed and estimated in parallel with OpenMP (one estimator per thread, built at setup),
+/// and a writer thread writes it in input order while the next chunk runs. Memory is bounded
+/// by the chunk, whatever the length of the log.
 
 #include <cstddef>
 #include <iosfwd>

@@ -3,8 +3,8 @@
 /// trailing commas, UTF-8 checked, one value and nothing after it). It calls the handler like a
 /// SAX parser and builds nothing, so a line costs no allocation once the key buffer has grown.
 /// Numbers are read with std::from_chars (correctly rounded, locale-free). It exists because
-/// nlohmann's lexer, which records every token for its error messages, took three quarters of
-/// the replay's time (docs/replay.md, "Performance").
+/// nlohmann's lexer, which records every token for its error messages, took about 60 % of the
+/// replay's time (docs/replay.md, "Performance").
 ///
 /// Handler interface (each returns false to stop):
 ///   bool Null(); bool Boolean(bool); bool Number(double); bool String(const std::string&);
