@@ -1,0 +1,97 @@
+#pragma once
+/// A scenario run: the Bullet plant, the actuators beside it, the controllers (voltage programs
+/// and a joint PD in voltage), scripted pushes and the sensor models (see docs/sim.md).
+///
+/// One Step() advances the plant by one time step t_n -> t_n+1; afterwards sample() describes
+/// t_n: what the sensors read (the replay input) and the truth. Setup (constructor) may throw
+/// ConfigError naming the scenario file, line and key of an unknown joint/motor/frame; Step is
+/// cycle (no throw; no allocation once contacts are established).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wbe/sim/actuators.hpp"
+#include "wbe/sim/plant.hpp"
+#include "wbe/sim/scenario.hpp"
+#include "wbe/sim/sensors.hpp"
+
+namespace wbe::sim {
+
+/// One sample at time t (all vectors sized once).
+struct SimSample {
+  double t = 0.0;
+  std::int64_t step = 0;
+  // --- measured: the replay input ---
+  VecX q, dq, ddq;  ///< joint encoders (quantised/noisy per the scenario), model joint order
+  Vec3 base_proper_acceleration = Vec3::Zero();  ///< base link frame coordinates
+  Vec3 base_angular_velocity = Vec3::Zero();
+  Vec3 base_angular_acceleration = Vec3::Zero();
+  std::vector<Vec6> ft;  ///< model.sensors() order, URDF frame and direction
+  // --- other measurements ---
+  Vec3 imu_proper_acceleration = Vec3::Zero();  ///< at the IMU frame, its coordinates
+  Vec3 imu_angular_velocity = Vec3::Zero();
+  VecX motor_encoder;  ///< rotor angles [rad], quantised to the encoder counts
+  // --- truth ---
+  /// Per truth frame: the total external wrench (contacts, pushes and, for a fixed base, the
+  /// mount; no gravity) on that frame's sub-model, about the frame's origin, in its coordinates.
+  std::vector<Vec6> external_wrench;
+  /// Per scenario push: its wrench at the push frame's origin, in the frame's coordinates.
+  std::vector<Vec6> push_wrench;
+  // --- actuator state at t ---
+  VecX voltage, current, rotor_angle, rotor_velocity;  ///< per motor
+  VecX spring_torque, transmission_position;           ///< per joint
+};
+
+class Simulation {
+ public:
+  /// Setup: builds the plant and actuators from a scenario. `actuators` is used unless the
+  /// scenario is passive.
+  Simulation(const core::Model& model, const Scenario& scenario, const ActuatorConfig* actuators);
+  ~Simulation();
+
+  /// Cycle: one plant step; then sample() describes the step's start.
+  core::Status Step();
+  [[nodiscard]] bool done() const { return step_ >= total_steps_; }
+  [[nodiscard]] std::int64_t total_steps() const { return total_steps_; }
+  [[nodiscard]] const SimSample& sample() const { return sample_; }
+  [[nodiscard]] const PlantTruth& truth() const { return plant_->truth(); }
+  [[nodiscard]] const Plant& plant() const { return *plant_; }
+  [[nodiscard]] const Actuators* actuators() const { return actuators_.get(); }
+  [[nodiscard]] const Scenario& scenario() const { return scenario_; }
+  [[nodiscard]] const core::Model& model() const { return model_; }
+  /// The frames of sample().external_wrench.
+  [[nodiscard]] const std::vector<FrameIndex>& truth_frames() const { return truth_frames_; }
+  [[nodiscard]] FrameIndex imu_frame() const { return imu_frame_; }
+  /// The joint torques that held the initial pose (actuator preload) [N m].
+  [[nodiscard]] const VecX& preload() const { return preload_; }
+
+ private:
+  const core::Model& model_;
+  Scenario scenario_;
+  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<Actuators> actuators_;
+  std::int64_t step_ = 0;
+  std::int64_t total_steps_ = 0;
+  VecX q0_, vartheta0_, preload_, feedforward_, q_now_, dq_now_, q_next_, dq_next_, tau_, u_,
+      pd_joint_, pd_motor_;
+  std::vector<bool> pd_mask_;
+  std::vector<int> program_motor_;
+  std::vector<FrameIndex> push_frame_;
+  std::vector<FrameIndex> truth_frames_;
+  std::vector<FrameIndex> body_frame_;
+  std::vector<int> truth_frame_of_submodel_;
+  FrameIndex imu_frame_ = 0;
+  std::vector<NoisyChannel> ft_noise_;
+  NoisyChannel q_noise_, dq_noise_, ddq_noise_, acc_noise_, gyro_noise_, base_acc_noise_,
+      base_gyro_noise_;
+  VecX scratch3_, scratch6_;
+  SimSample sample_;
+};
+
+/// Setup: the base pose that puts the lowest sole (frames l_sole, r_sole) on the plane z = 0 at
+/// joint positions q, with the base rotated by rpy and at (x, y).
+Transform StandingBasePose(const core::Model& model, const VecX& q, const Vec3& xy,
+                           const Vec3& rpy);
+
+}  // namespace wbe::sim

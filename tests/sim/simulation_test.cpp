@@ -1,0 +1,424 @@
+// Scenarios and whole runs: shipped files, strict errors, determinism, pushes and contact truth,
+// the IMU, sensor noise, and the elbow's resonance from the chirp.
+
+#include "wbe/sim/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "sim_test_util.hpp"
+#include "wbe/core/dynamics.hpp"
+
+namespace wbe::sim {
+namespace {
+
+using test::Icub;
+using test::Near;
+
+std::filesystem::path ScenarioPath(const std::string& name) {
+  return test::SourcePath("config/scenarios/" + name + ".yaml");
+}
+
+std::filesystem::path Fixture(const std::string& name) {
+  return std::filesystem::path(WBE_SIM_FIXTURES) / name;
+}
+
+const ActuatorConfig& Shipped() {
+  static const ActuatorConfig config =
+      LoadActuatorConfig(test::SourcePath("config/actuators.yaml"), Icub());
+  return config;
+}
+
+std::string ScenarioError(const std::string& yaml) {
+  try {
+    const Scenario s = ParseScenario(yaml, "s.yaml", test::SourcePath("config/scenarios"));
+    Simulation simulation(Icub(), s, &Shipped());
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Scenario, ShippedScenariosLoadAndBuild) {
+  for (const char* name : {"static_pose", "push_left_hand", "standing", "elbow_chirp"}) {
+    const Scenario s = LoadScenario(ScenarioPath(name));
+    EXPECT_EQ(s.name, name);
+    EXPECT_TRUE(std::filesystem::exists(s.actuators)) << s.actuators;
+    Simulation simulation(Icub(), s, &Shipped());
+    EXPECT_GT(simulation.total_steps(), 0);
+  }
+  const Scenario push = LoadScenario(ScenarioPath("push_left_hand"));
+  ASSERT_EQ(push.pushes.size(), 1U);
+  EXPECT_EQ(push.pushes[0].frame.name, "l_hand");
+  EXPECT_DOUBLE_EQ(push.pushes[0].force.norm(), 5.0);
+  EXPECT_DOUBLE_EQ(push.pushes[0].duration, 2.0);
+  EXPECT_EQ(LoadScenario(ScenarioPath("standing")).base, Scenario::BaseMode::kStanding);
+}
+
+TEST(Scenario, BadFilesNameTheKeyAndLine) {
+  EXPECT_EQ(ScenarioError("duration: 1\nbase: {mode: fixed}\ninitail_pose: {l_elbow: 1}\n"),
+            "s.yaml:3:1: key 'initail_pose': unknown key 'initail_pose' (expected one of: name, "
+            "description, model, duration, time_step, log_every, base, initial_pose, actuators, "
+            "passive, joint_limits, control, pushes, contacts, solver_iterations, sensors, "
+            "truth_frames)");
+  EXPECT_EQ(ScenarioError("duration: 1\ninitial_pose:\n  l_elbw: 0.5\n"),
+            "s.yaml:3:11: key 'initial_pose.l_elbw': model 'iCub' has no moving joint 'l_elbw'");
+  EXPECT_EQ(ScenarioError("duration: 1\nbase: {mode: flying}\n"),
+            "s.yaml:2:14: key 'base.mode': unknown base mode 'flying' (expected fixed, standing "
+            "or floating)");
+  EXPECT_EQ(ScenarioError("duration: fast\n"),
+            "s.yaml:1:11: key 'duration': expected a finite number, got 'fast'");
+  EXPECT_NE(ScenarioError("base: {mode: fixed}\n").find("needs a duration"), std::string::npos);
+  EXPECT_NE(ScenarioError("duration: 1\nduration: 2\n").find("duplicate key 'duration'"),
+            std::string::npos);
+  const std::string motor = ScenarioError(
+      "duration: 1\ncontrol:\n  voltages:\n    l_shoulder_pitch: {type: sine, amplitude: 1}\n");
+  EXPECT_NE(motor.find("s.yaml:4:23: key 'control.voltages.l_shoulder_pitch': no motor"),
+            std::string::npos)
+      << motor;
+  EXPECT_NE(motor.find("l_shoulder_m1"), std::string::npos) << "lists the motors";
+  const std::string frame =
+      ScenarioError("duration: 1\npushes:\n  - {frame: l_hnd, force: [1, 0, 0]}\n");
+  EXPECT_NE(
+      frame.find("s.yaml:3:13: key 'pushes[0].frame': model 'iCub' has no frame (link) 'l_hnd'"),
+      std::string::npos)
+      << frame;
+  EXPECT_NE(ScenarioError("duration: 1\nsensors: {ft: {stddev: [1, 2]}}\n")
+                .find("key 'sensors.ft.stddev': expected 6 numbers, got 2"),
+            std::string::npos);
+  EXPECT_NE(
+      ScenarioError("duration: 1\ntruth_frames: [l_hand, l_forearm]\n").find("same sub-model"),
+      std::string::npos);
+  // And from a file, with the file's name.
+  try {
+    (void)LoadScenario(Fixture("bad_key.yaml"));
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_key.yaml:5:1: key 'initail_pose'"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Scenario, ProgramsAndPushProfiles) {
+  Program chirp;
+  chirp.type = Program::Type::kChirp;
+  chirp.amplitude = 2.0;
+  chirp.frequency = 1.0;
+  chirp.frequency_end = 13.0;
+  chirp.start = 0.5;
+  chirp.duration = 12.0;
+  EXPECT_EQ(chirp.Value(0.4), 0.0);
+  EXPECT_EQ(chirp.Value(12.6), 0.0);
+  // Instantaneous frequency f0 + (f1 - f0) s / T: zero crossings get closer.
+  EXPECT_NEAR(chirp.Value(0.5 + 0.25), 2.0 * std::sin(2 * M_PI * (0.25 + 0.5 * 1.0 * 0.0625)),
+              1e-12);
+  Push push;
+  push.start = 1.0;
+  push.ramp = 0.1;
+  push.duration = 2.0;
+  EXPECT_EQ(push.Scale(0.99), 0.0);
+  EXPECT_NEAR(push.Scale(1.05), 0.5, 1e-12);
+  EXPECT_EQ(push.Scale(2.0), 1.0);
+  EXPECT_NEAR(push.Scale(3.15), 0.5, 1e-12);
+  EXPECT_EQ(push.Scale(3.3), 0.0);
+}
+
+/// Runs a scenario for `steps` and returns every sample's bytes (for determinism).
+std::string RunBytes(const Scenario& scenario, int steps) {
+  Simulation simulation(Icub(), scenario, &Shipped());
+  std::string bytes;
+  auto append = [&](const auto& v) {
+    bytes.append(reinterpret_cast<const char*>(v.data()),
+                 static_cast<std::size_t>(v.size()) * sizeof(double));
+  };
+  for (int n = 0; n < steps; ++n) {
+    EXPECT_EQ(simulation.Step(), core::Status::kOk);
+    const SimSample& s = simulation.sample();
+    append(s.q);
+    append(s.dq);
+    append(s.ddq);
+    for (const Vec6& f : s.ft) {
+      append(f);
+    }
+    append(s.imu_proper_acceleration);
+    append(s.motor_encoder);
+    append(simulation.truth().tau);
+    append(simulation.truth().ft[0]);
+  }
+  return bytes;
+}
+
+TEST(Simulation, SameScenarioTwiceIsBitForBitIdentical) {
+  const Scenario s = LoadScenario(Fixture("noisy_push.yaml"));
+  const std::string a = RunBytes(s, 150);
+  const std::string b = RunBytes(s, 150);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_TRUE(a == b);
+  Scenario other = s;
+  other.sensors.seed = 8;
+  EXPECT_FALSE(RunBytes(other, 150) == a) << "the seed must matter";
+}
+
+TEST(Simulation, PushTruthIsTheScriptedWrenchAndItsJointProjection) {
+  Scenario s = LoadScenario(ScenarioPath("push_left_hand"));
+  s.duration = 0.6;
+  Simulation simulation(Icub(), s, &Shipped());
+  const core::Model& model = Icub();
+  const FrameIndex hand = model.FrameIndexOf("l_hand");
+  int hand_slot = -1;
+  for (std::size_t k = 0; k < simulation.truth_frames().size(); ++k) {
+    if (simulation.truth_frames()[k] == hand) {
+      hand_slot = static_cast<int>(k);
+    }
+  }
+  ASSERT_GE(hand_slot, 0);
+  core::Data data(model);
+  core::Mat6X J(6, model.nq());
+  bool checked = false;
+  while (!simulation.done()) {
+    ASSERT_EQ(simulation.Step(), core::Status::kOk);
+    const SimSample& sample = simulation.sample();
+    if (sample.t < 0.55) {
+      continue;
+    }
+    // Full force from 0.5 s: 5 N down in world axes, at the hand frame's origin.
+    const Mat3 R = simulation.plant().FramePoseWorld(hand).R;
+    Vec6 expected = Vec6::Zero();
+    expected.head<3>() = R.transpose() * Vec3(0, 0, -5.0);
+    ASSERT_TRUE(Near(sample.push_wrench[0], expected, 1e-12));
+    ASSERT_TRUE(Near(sample.external_wrench[hand_slot], expected, 1e-9));
+    for (std::size_t k = 0; k < simulation.truth_frames().size(); ++k) {
+      const FrameIndex f = simulation.truth_frames()[k];
+      if (static_cast<int>(k) != hand_slot &&
+          model.SubModelOfFrame(f) != model.SubModelOfFrame(0)) {
+        ASSERT_TRUE(Near(sample.external_wrench[k], Vec6::Zero(), 1e-12));
+      }
+    }
+    // tau_e = J^T F with the core model's Jacobian at the true q (an identity check).
+    const PlantTruth& truth = simulation.truth();
+    ASSERT_EQ(core::ForwardKinematics(model, &data, truth.q), core::Status::kOk);
+    ASSERT_EQ(core::FrameJacobian(model, data, hand, core::JacobianFrame::kLocal, J),
+              core::Status::kOk);
+    ASSERT_TRUE(Near(truth.tau_external, VecX(J.transpose() * expected), 1e-9));
+    checked = true;
+  }
+  EXPECT_TRUE(checked);
+}
+
+TEST(Simulation, StandingContactTruthBalancesBulletsMomentum) {
+  // A standing robot pushed sideways at the base: the contact wrenches from Bullet's impulses
+  // (normal and friction), the push and gravity must equal the rate of change of the whole
+  // robot's momentum (central differences of Bullet's link velocities).
+  Scenario s = LoadScenario(ScenarioPath("standing"));
+  s.duration = 0.6;
+  Push push;
+  push.frame = {"root_link", "test"};
+  push.force = Vec3(0.0, 15.0, 0.0);
+  push.world_axes = true;
+  push.start = 0.3;
+  push.ramp = 0.05;
+  push.duration = 0.2;
+  s.pushes.push_back(push);
+  Simulation simulation(Icub(), s, &Shipped());
+  const core::Model& model = Icub();
+  const Plant& plant = simulation.plant();
+  const double dt = plant.time_step();
+  auto momentum = [&] {
+    Vec6 h = Vec6::Zero();
+    for (BodyIndex b = 0; b < model.nbodies(); ++b) {
+      h += plant.BodyMomentumWorld(b);
+    }
+    return h;
+  };
+  std::vector<Vec6> H{momentum()};
+  std::vector<Vec6> W;
+  std::vector<double> normal;
+  const FrameIndex root = model.FrameIndexOf("root_link");
+  while (!simulation.done()) {
+    ASSERT_EQ(simulation.Step(), core::Status::kOk);
+    const PlantTruth& truth = simulation.truth();
+    Vec6 w = Vec6::Zero();
+    double fz = 0.0;
+    for (BodyIndex b = 0; b < model.nbodies(); ++b) {
+      const Vec6 F = truth.contact_wrench[b] + truth.applied_wrench[b];
+      const Transform X = plant.FramePoseWorld(model.FrameIndexOf(model.bodies()[b].name));
+      const Vec3 f = X.R * F.head<3>();
+      w.head<3>() += f;
+      w.tail<3>() += X.R * F.tail<3>() + X.p.cross(f);
+      fz += (X.R * truth.contact_wrench[b].head<3>()).z();
+      const double m = model.bodies()[b].inertia.mass;
+      w.head<3>() += m * Vec3(0, 0, -9.81);
+      w.tail<3>() += plant.BodyComWorld(b).cross(m * Vec3(0, 0, -9.81));
+    }
+    (void)root;
+    // A floating base needs nothing from the world but the contacts and the push.
+    ASSERT_TRUE(Near(truth.base_wrench, Vec6::Zero(), 1e-6));
+    W.push_back(w);
+    normal.push_back(fz);
+    H.push_back(momentum());
+  }
+  // (BodyComWorld above is the state after the step: the gravity moment is off by dt * v, far
+  // below the tolerance.)
+  const double weight = model.total_mass() * 9.81;
+  EXPECT_NEAR(normal[250], weight, 0.01 * weight) << "the soles carry the weight at rest";
+  double max_force_error = 0.0;
+  double max_moment_error = 0.0;
+  // From 0.1 s: the first steps settle the contacts (impulsive, not differentiable).
+  for (std::size_t n = 100; n + 1 < H.size(); ++n) {
+    const Vec6 dH = (H[n + 1] - H[n - 1]) / (2.0 * dt);
+    max_force_error = std::max(max_force_error, (dH - W[n]).head<3>().cwiseAbs().maxCoeff());
+    max_moment_error = std::max(max_moment_error, (dH - W[n]).tail<3>().cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(max_force_error, 0.5) << "N, against a 15 N push and a 324 N weight";
+  EXPECT_LT(max_moment_error, 0.3) << "N m";
+  EXPECT_GT(simulation.plant().truth().contact_points, 3);
+}
+
+/// Base height after standing for 0.4 s on the rigid ground or on a compliant floor of
+/// stiffness k (0 = rigid).
+double StandingHeight(double k) {
+  Scenario s = LoadScenario(ScenarioPath("standing"));
+  s.duration = 0.4;
+  if (k > 0.0) {
+    s.ground = false;
+    CompliantWall floor;
+    floor.X_world_wall = Transform::FromXyzRpy(Vec3(0, 0, -0.05), Vec3::Zero());
+    floor.size = Vec3(2.0, 2.0, 0.1);
+    floor.stiffness = k;
+    floor.damping = 500.0;
+    floor.friction = 1.0;
+    s.wall = floor;
+  }
+  Simulation simulation(Icub(), s, &Shipped());
+  double fz = 0.0;
+  while (!simulation.done()) {
+    EXPECT_EQ(simulation.Step(), core::Status::kOk);
+  }
+  for (BodyIndex b = 0; b < Icub().nbodies(); ++b) {
+    const Transform X =
+        simulation.plant().FramePoseWorld(Icub().FrameIndexOf(Icub().bodies()[b].name));
+    fz += (X.R * simulation.truth().contact_wrench[b].head<3>()).z();
+  }
+  EXPECT_NEAR(fz, Icub().total_mass() * 9.81, 0.02 * Icub().total_mass() * 9.81);
+  return simulation.truth().X_world_base.p.z();
+}
+
+TEST(Simulation, ACompliantFloorGivesUnderTheRobotAndLessWhenStiffer) {
+  // Bullet's contact stiffness and damping (ERP/CFM) are not an exact spring (docs/sim.md):
+  // only the ordering is asserted, plus the weight being carried.
+  const double rigid = StandingHeight(0.0);
+  const double soft = StandingHeight(1e5);
+  const double stiffer = StandingHeight(4e5);
+  EXPECT_LT(soft, stiffer - 1e-4);
+  EXPECT_LT(stiffer, rigid - 1e-5);
+}
+
+TEST(Simulation, ImuAtRestReadsMinusGravityInItsFrameAndNoiseIsSeeded) {
+  Scenario s = LoadScenario(ScenarioPath("static_pose"));
+  s.duration = 0.4;
+  s.sensors.accelerometer.stddev.setConstant(0.1);
+  s.sensors.accelerometer.offset = Vec3(0.2, 0.0, 0.0);
+  Simulation simulation(Icub(), s, &Shipped());
+  EXPECT_EQ(Icub().frames()[simulation.imu_frame()].name, "imu_frame");
+  Vec3 mean = Vec3::Zero();
+  Vec3 sq = Vec3::Zero();
+  Vec3 truth = Vec3::Zero();
+  int n = 0;
+  while (!simulation.done()) {
+    ASSERT_EQ(simulation.Step(), core::Status::kOk);
+    const Vec3 a = simulation.sample().imu_proper_acceleration;
+    const Mat3 R = simulation.plant().FramePoseWorld(simulation.imu_frame()).R;
+    truth = R.transpose() * Vec3(0, 0, 9.81);
+    mean += a - truth;
+    sq += (a - truth).cwiseAbs2();
+    ++n;
+    EXPECT_LT(simulation.sample().imu_angular_velocity.norm(), 1e-9);
+  }
+  mean /= n;
+  const Vec3 stddev = (sq / n - mean.cwiseAbs2()).cwiseSqrt();
+  EXPECT_TRUE(Near(mean, Vec3(0.2, 0, 0), 0.03)) << "the offset, within 4 sigma of the mean";
+  EXPECT_TRUE(Near(stddev, Vec3::Constant(0.1), 0.015));
+}
+
+/// |tau / u| at f, from the DFT of the samples (the empirical transfer-function estimate).
+double Gain(const std::vector<double>& u, const std::vector<double>& tau, double dt, double f) {
+  std::complex<double> U = 0.0;
+  std::complex<double> T = 0.0;
+  for (std::size_t n = 0; n < u.size(); ++n) {
+    const std::complex<double> e = std::polar(1.0, -2.0 * M_PI * f * dt * static_cast<double>(n));
+    U += u[n] * e;
+    T += tau[n] * e;
+  }
+  return std::abs(T / U);
+}
+
+/// Runs an elbow chirp and returns the frequency of the largest |tau/u| over [f_lo, f_hi].
+double ElbowPeak(const Scenario& scenario, double f_lo, double f_hi) {
+  Simulation simulation(Icub(), scenario, &Shipped());
+  const core::JointIndex elbow = Icub().JointIndexOf("l_elbow");
+  const int motor = simulation.actuators()->FindMotor("l_elbow");
+  const Program& program = scenario.voltages.at(0).program;
+  std::vector<double> u;
+  std::vector<double> tau;
+  while (!simulation.done()) {
+    EXPECT_EQ(simulation.Step(), core::Status::kOk);
+    const SimSample& s = simulation.sample();
+    if (s.t >= program.start && s.t < program.start + program.duration) {
+      u.push_back(s.voltage[motor]);
+      tau.push_back(simulation.truth().tau[elbow]);
+    }
+  }
+  auto detrend = [](std::vector<double>* x) {
+    double mean = 0.0;
+    for (double v : *x) {
+      mean += v;
+    }
+    mean /= static_cast<double>(x->size());
+    for (double& v : *x) {
+      v -= mean;
+    }
+  };
+  detrend(&u);
+  detrend(&tau);
+  double best_f = 0.0;
+  double best = 0.0;
+  for (double f = f_lo; f <= f_hi + 1e-9; f += 0.25) {
+    const double g = Gain(u, tau, scenario.time_step, f);
+    if (g > best) {
+      best = g;
+      best_f = f;
+    }
+  }
+  return best_f;
+}
+
+TEST(Simulation, ElbowResonanceFromAShortChirpIsNearFiveHertz) {
+  Scenario s = LoadScenario(ScenarioPath("elbow_chirp"));
+  Program& p = s.voltages.at(0).program;
+  p.frequency = 2.5;
+  p.frequency_end = 8.0;
+  p.start = 0.2;
+  p.duration = 2.0;
+  s.duration = 2.2;
+  const double peak = ElbowPeak(s, 3.0, 7.5);
+  EXPECT_GE(peak, 4.0);
+  EXPECT_LE(peak, 6.0);
+}
+
+// The full identification of the paper: the shipped scenario, 1 -> 13 Hz over 12 s (12.5k steps,
+// under a second without logging).
+TEST(Simulation, ElbowResonanceFromTheFullChirpIsNearFiveHertz) {
+  const Scenario s = LoadScenario(ScenarioPath("elbow_chirp"));
+  const double peak = ElbowPeak(s, 1.5, 12.5);
+  EXPECT_GE(peak, 4.0);
+  EXPECT_LE(peak, 6.0);
+}
+
+}  // namespace
+}  // namespace wbe::sim
