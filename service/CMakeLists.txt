@@ -9,13 +9,14 @@ add_library(wbe_service
   replay_command.cpp
   replay_input.cpp
   replay_output.cpp
+  sim_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
 add_library(wbe::service ALIAS wbe_service)
 target_include_directories(wbe_service PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_link_libraries(wbe_service
   PUBLIC wbe::core CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE wbe::warnings yaml-cpp OpenMP::OpenMP_CXX)
+  PRIVATE wbe::warnings yaml-cpp OpenMP::OpenMP_CXX wbe::sim)
 
 # config/icub.yaml compiled into the binary (service/config.hpp: EmbeddedDefaultConfigText).
 add_custom_command(

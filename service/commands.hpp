@@ -22,6 +22,9 @@ void AddModelInfoCommand(CLI::App& app);
 /// `wbe replay`: the estimator over a JSONL log (replay_command.cpp, docs/replay.md).
 void AddReplayCommand(CLI::App& app);
 
+/// `wbe sim`: a scenario on the Bullet plant, logged as replay input plus truth (sim_command.cpp,
+/// docs/sim.md).
+void AddSimCommand(CLI::App& app);
 
 // Registration point: declare further subcommands here, one per file, and call them from
 // service/main.cpp.

@@ -1,0 +1,248 @@
+/// `wbe sim`: runs a scenario on the Bullet plant and logs one JSON line per sample in the replay
+/// input format (shared/spec/replay-format.md) plus the truth (see docs/sim.md).
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "service/commands.hpp"
+#include "service/model_loading.hpp"
+#include "wbe/sim/simulation.hpp"
+
+namespace wbe::service {
+
+namespace {
+
+using nlohmann::ordered_json;
+
+struct SimOptions {
+  std::string scenario;
+  std::string log;
+  std::string truth_log;
+  std::string model;
+  std::string actuators;
+  double duration = 0.0;
+  bool fast = false;
+  bool realtime = false;
+};
+
+ordered_json Vector(const Eigen::Ref<const core::VecX>& v) {
+  ordered_json a = ordered_json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    a.push_back(v[i]);
+  }
+  return a;
+}
+
+ordered_json JointMap(const core::Model& model, const core::VecX& v) {
+  ordered_json o = ordered_json::object();
+  for (int j = 0; j < model.nq(); ++j) {
+    o[model.joints()[j].name] = v[j];
+  }
+  return o;
+}
+
+ordered_json MotorMap(const std::vector<std::string>& names, const core::VecX& v) {
+  ordered_json o = ordered_json::object();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    o[names[k]] = v[static_cast<Eigen::Index>(k)];
+  }
+  return o;
+}
+
+/// The replay input record of one sample.
+ordered_json InputRecord(const sim::Simulation& simulation) {
+  const core::Model& model = simulation.model();
+  const sim::SimSample& s = simulation.sample();
+  ordered_json line;
+  line["t"] = s.t;
+  line["q"] = JointMap(model, s.q);
+  line["dq"] = JointMap(model, s.dq);
+  line["ddq"] = JointMap(model, s.ddq);
+  line["base"] = {{"proper_acceleration", Vector(s.base_proper_acceleration)},
+                  {"angular_velocity", Vector(s.base_angular_velocity)},
+                  {"angular_acceleration", Vector(s.base_angular_acceleration)}};
+  ordered_json ft = ordered_json::object();
+  for (std::size_t i = 0; i < model.sensors().size(); ++i) {
+    ft[model.sensors()[i].name] = Vector(s.ft[i]);
+  }
+  line["ft"] = ft;
+  return line;
+}
+
+/// Measurements outside the replay format.
+ordered_json SensorRecord(const sim::Simulation& simulation) {
+  const core::Model& model = simulation.model();
+  const sim::SimSample& s = simulation.sample();
+  ordered_json out;
+  out["imu"] = {{"frame", model.frames()[simulation.imu_frame()].name},
+                {"proper_acceleration", Vector(s.imu_proper_acceleration)},
+                {"angular_velocity", Vector(s.imu_angular_velocity)}};
+  if (simulation.actuators() != nullptr) {
+    out["motor_encoders"] = MotorMap(simulation.actuators()->motor_names(), s.motor_encoder);
+  }
+  return out;
+}
+
+ordered_json TruthRecord(const sim::Simulation& simulation) {
+  const core::Model& model = simulation.model();
+  const sim::SimSample& s = simulation.sample();
+  const sim::PlantTruth& truth = simulation.truth();
+  ordered_json out;
+  out["q"] = JointMap(model, truth.q);
+  out["dq"] = JointMap(model, truth.dq);
+  out["ddq"] = JointMap(model, truth.ddq);
+  out["joint_torques"] = JointMap(model, truth.tau);
+  out["external_joint_torques"] = JointMap(model, truth.tau_external);
+  ordered_json ft = ordered_json::object();
+  for (std::size_t i = 0; i < model.sensors().size(); ++i) {
+    ft[model.sensors()[i].name] = Vector(truth.ft[i]);
+  }
+  out["ft"] = ft;
+  const core::Transform& X = truth.X_world_base;
+  const Eigen::Quaterniond quat(X.R);
+  out["base"] = {{"frame", model.base_link()},
+                 {"position", Vector(X.p)},
+                 {"orientation_xyzw", {quat.x(), quat.y(), quat.z(), quat.w()}},
+                 {"linear_velocity", Vector(truth.base_linear_velocity)},
+                 {"angular_velocity", Vector(truth.base_angular_velocity)},
+                 {"proper_acceleration", Vector(truth.base_proper_acceleration)},
+                 {"angular_acceleration", Vector(truth.base_angular_acceleration)}};
+  ordered_json external = ordered_json::object();
+  for (std::size_t k = 0; k < simulation.truth_frames().size(); ++k) {
+    external[model.frames()[simulation.truth_frames()[k]].name] = Vector(s.external_wrench[k]);
+  }
+  out["contact_wrenches"] = external;
+  out["base_wrench"] = Vector(truth.base_wrench);
+  ordered_json contacts = ordered_json::array();
+  for (int b = 0; b < model.nbodies(); ++b) {
+    if (truth.in_contact[b]) {
+      contacts.push_back(
+          {{"frame", model.bodies()[b].name}, {"wrench", Vector(truth.contact_wrench[b])}});
+    }
+  }
+  out["contacts"] = contacts;
+  ordered_json pushes = ordered_json::array();
+  for (std::size_t p = 0; p < simulation.scenario().pushes.size(); ++p) {
+    pushes.push_back({{"frame", simulation.scenario().pushes[p].frame.name},
+                      {"wrench", Vector(s.push_wrench[p])}});
+  }
+  out["pushes"] = pushes;
+  if (const sim::Actuators* actuators = simulation.actuators()) {
+    const auto& names = actuators->motor_names();
+    out["actuators"] = {{"voltage", MotorMap(names, s.voltage)},
+                        {"current", MotorMap(names, s.current)},
+                        {"rotor_angle", MotorMap(names, s.rotor_angle)},
+                        {"rotor_velocity", MotorMap(names, s.rotor_velocity)},
+                        {"spring_torque", JointMap(model, s.spring_torque)},
+                        {"transmission_position", JointMap(model, s.transmission_position)}};
+  }
+  return out;
+}
+
+std::ostream& OpenOutput(const std::string& path, std::unique_ptr<std::ofstream>* holder) {
+  if (path == "-") {
+    return std::cout;
+  }
+  *holder = std::make_unique<std::ofstream>(path, std::ios::binary);
+  if (!**holder) {
+    throw std::runtime_error(path + ": cannot open for writing");
+  }
+  return **holder;
+}
+
+void RunSim(const SimOptions& options) {
+  sim::Scenario scenario = sim::LoadScenario(options.scenario);
+  if (options.duration > 0.0) {
+    scenario.duration = options.duration;
+  }
+  ModelRequest request;
+  if (!options.model.empty()) {
+    request.robot_or_path = options.model;
+  } else if (!scenario.model.empty()) {
+    request.robot_or_path = scenario.model;
+  }
+  const core::Model model = LoadModel(request);
+  std::optional<sim::ActuatorConfig> actuators;
+  if (scenario.actuators_enabled) {
+    const std::filesystem::path file =
+        options.actuators.empty() ? scenario.actuators : std::filesystem::path(options.actuators);
+    actuators = sim::LoadActuatorConfig(file, model);
+  }
+  sim::Simulation simulation(model, scenario, actuators ? &*actuators : nullptr);
+
+  std::unique_ptr<std::ofstream> log_file;
+  std::unique_ptr<std::ofstream> truth_file;
+  std::ostream& log = OpenOutput(options.log, &log_file);
+  std::ostream* truth_log =
+      options.truth_log.empty() ? nullptr : &OpenOutput(options.truth_log, &truth_file);
+
+  const auto wall_start = std::chrono::steady_clock::now();
+  while (!simulation.done()) {
+    const core::Status status = simulation.Step();
+    if (status != core::Status::kOk) {
+      throw std::runtime_error(options.scenario + ": simulation step " +
+                               std::to_string(simulation.sample().step) +
+                               " failed: " + std::string(core::ToString(status)));
+    }
+    const sim::SimSample& s = simulation.sample();
+    if (s.step % scenario.log_every != 0) {
+      continue;
+    }
+    ordered_json line = InputRecord(simulation);
+    if (truth_log != nullptr) {
+      ordered_json extra;
+      extra["t"] = s.t;
+      extra["sensors"] = SensorRecord(simulation);
+      extra["truth"] = TruthRecord(simulation);
+      *truth_log << extra.dump() << '\n';
+    } else {
+      line["sensors"] = SensorRecord(simulation);
+      line["truth"] = TruthRecord(simulation);
+    }
+    log << line.dump() << '\n';
+    if (options.realtime) {
+      std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(s.t));
+    }
+  }
+  log.flush();
+  if (!log) {
+    throw std::runtime_error(options.log + ": write failed");
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  std::cerr << "wbe sim: " << scenario.name << ": " << simulation.total_steps() << " steps ("
+            << scenario.duration << " s simulated) in " << wall << " s wall, "
+            << (wall > 0.0 ? static_cast<double>(simulation.total_steps()) / wall : 0.0)
+            << " steps/s\n";
+}
+
+}  // namespace
+
+void AddSimCommand(CLI::App& app) {
+  auto options = std::make_shared<SimOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "sim", "Run a scenario on the Bullet iCub plant and log samples (replay input + truth)");
+  cmd->add_option("--scenario", options->scenario, "Scenario YAML file (config/scenarios/*.yaml)")
+      ->required();
+  cmd->add_option("--log", options->log, "Output JSON lines ('-' for stdout)")->required();
+  cmd->add_option("--model", options->model,
+                  "Robot name or URDF path (overrides the scenario's 'model')");
+  cmd->add_option("--actuators", options->actuators,
+                  "Actuator YAML (overrides the scenario's 'actuators')");
+  cmd->add_option("--truth", options->truth_log,
+                  "Write 'truth' and 'sensors' to this file instead of into each log line");
+  cmd->add_option("--duration", options->duration, "Override the scenario duration [s]")
+      ->check(CLI::PositiveNumber);
+  auto* fast = cmd->add_flag("--fast", options->fast, "Run as fast as possible (default)");
+  cmd->add_flag("--realtime", options->realtime, "Pace the run to the wall clock")->excludes(fast);
+  cmd->callback([options] { RunSim(*options); });
+}
+
+}  // namespace wbe::service
