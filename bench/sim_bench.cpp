@@ -5,6 +5,8 @@
 ///    with the PD in voltage, sensors and truth (Simulation::Step, no logging);
 ///  * StandingActuators: the standing scenario: floating base on the ground, both soles in
 ///    contact, actuators, sensors and truth.
+/// The scenario cases take `hulls`: 1 = the URDF's mesh colliders (convex hulls of the 39 STL
+/// meshes, the default), 0 = none (standing then uses the two fitted sole boxes).
 /// The logging of `wbe sim` (JSON) is not included.
 
 #include <benchmark/benchmark.h>
@@ -54,6 +56,7 @@ void RunScenario(benchmark::State& state, const char* file) {
   const Model& model = Icub();
   wbe::sim::Scenario scenario = wbe::sim::LoadScenario(Source(file));
   scenario.duration = 1e6;
+  scenario.link_colliders = state.range(0) != 0;
   const auto actuators = wbe::sim::LoadActuatorConfig(scenario.actuators, model);
   wbe::sim::Simulation simulation(model, scenario, &actuators);
   for (int n = 0; n < 200; ++n) {  // settle the contacts first
@@ -69,12 +72,12 @@ void RunScenario(benchmark::State& state, const char* file) {
 void FixedBaseActuators(benchmark::State& state) {
   RunScenario(state, "config/scenarios/static_pose.yaml");
 }
-BENCHMARK(FixedBaseActuators)->Unit(benchmark::kMicrosecond);
+BENCHMARK(FixedBaseActuators)->Arg(1)->Arg(0)->ArgName("hulls")->Unit(benchmark::kMicrosecond);
 
 void StandingActuators(benchmark::State& state) {
   RunScenario(state, "config/scenarios/standing.yaml");
 }
-BENCHMARK(StandingActuators)->Unit(benchmark::kMicrosecond);
+BENCHMARK(StandingActuators)->Arg(1)->Arg(0)->ArgName("hulls")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -37,8 +37,22 @@ constexpr const char* kBaseFields[] = {"proper_acceleration", "angular_velocity"
                                        "angular_acceleration"};
 constexpr const char* kJointMaps[] = {"q", "dq", "ddq"};
 
-enum TopKey : std::uint8_t { kKeyT, kKeyQ, kKeyDq, kKeyDdq, kKeyBase, kKeyFt, kKeyContacts };
-constexpr const char* kTopKeys[] = {"t", "q", "dq", "ddq", "base", "ft", "contacts"};
+enum TopKey : std::uint8_t {
+  kKeyT,
+  kKeyQ,
+  kKeyDq,
+  kKeyDdq,
+  kKeyBase,
+  kKeyFt,
+  kKeyContacts,
+  kKeyTruth,
+  kKeySensors
+};
+/// The spec's keys, then the two extension keys `wbe sim` logs carry (docs/sim.md): their
+/// values must be objects and are skipped unread.
+constexpr const char* kTopKeys[] = {"t",  "q",        "dq",    "ddq",    "base",
+                                    "ft", "contacts", "truth", "sensors"};
+constexpr int kNumTopKeys = 9;
 
 }  // namespace
 
@@ -65,6 +79,7 @@ struct ReplayLineParser::Handler {
     kVector,
     kContactFrame,
     kContactKind,
+    kExtensionObject,  ///< `truth` or `sensors`: an object, skipped
   };
   /// Whose vector is being read (for messages).
   enum class VectorOwner : std::uint8_t { kBase, kSensor, kUnusedSensor, kContactDirection };
@@ -155,6 +170,8 @@ struct ReplayLineParser::Handler {
         return "contacts[" + std::to_string(contact_index) + "].frame";
       case Pending::kContactKind:
         return "contacts[" + std::to_string(contact_index) + "].kind";
+      case Pending::kExtensionObject:
+        return kTopKeys[extension_key];
       case Pending::kNone:
         break;
     }
@@ -179,6 +196,8 @@ struct ReplayLineParser::Handler {
       case Pending::kContactFrame:
       case Pending::kContactKind:
         return "a string";
+      case Pending::kExtensionObject:
+        return "an object (a wbe sim extension, skipped)";
       case Pending::kNone:
         break;
     }
@@ -217,6 +236,9 @@ struct ReplayLineParser::Handler {
   bool Number(double value) {
     if (depth == 0) {
       return Fail("expected a JSON object, got a number");
+    }
+    if (!failed && Top() == Container::kSkip) {
+      return true;  // inside a skipped extension object
     }
     if (failed) {
       if (depth == 1 && skip_t_next && std::isfinite(value)) {
@@ -266,6 +288,9 @@ struct ReplayLineParser::Handler {
     if (depth == 0) {
       return Fail(std::string("expected a JSON object, got ") + kind);
     }
+    if (!failed && Top() == Container::kSkip) {
+      return true;
+    }
     if (failed) {
       skip_t_next = false;
       return true;
@@ -288,6 +313,9 @@ struct ReplayLineParser::Handler {
   bool String(const std::string& value) {
     if (depth == 0) {
       return Fail("expected a JSON object, got a string");
+    }
+    if (!failed && Top() == Container::kSkip) {
+      return true;
     }
     if (failed) {
       skip_t_next = false;
@@ -357,7 +385,7 @@ struct ReplayLineParser::Handler {
     if (depth == 0) {
       return Push(Container::kTop);
     }
-    if (failed) {
+    if (failed || Top() == Container::kSkip) {
       return Push(Container::kSkip);
     }
     const Container c = Top();
@@ -382,6 +410,8 @@ struct ReplayLineParser::Handler {
         return Push(Container::kBase);
       case Pending::kFtObject:
         return Push(Container::kFt);
+      case Pending::kExtensionObject:
+        return Push(Container::kSkip);
       default:
         pending = what;
         TypeError("an object");
@@ -394,7 +424,7 @@ struct ReplayLineParser::Handler {
       Fail("expected a JSON object, got a list");
       return Push(Container::kSkip);
     }
-    if (failed) {
+    if (failed || Top() == Container::kSkip) {
       return Push(Container::kSkip);
     }
     const Container c = Top();
@@ -602,14 +632,14 @@ struct ReplayLineParser::Handler {
 
   bool TopKey(const std::string& name) {
     int k = -1;
-    for (int i = 0; i < 7; ++i) {
+    for (int i = 0; i < kNumTopKeys; ++i) {
       if (name == kTopKeys[i]) {
         k = i;
       }
     }
     if (k < 0) {
       return Fail("unknown key " + Quote(name) +
-                  " (allowed: t, q, dq, ddq, base, ft, contacts)");
+                  " (allowed: t, q, dq, ddq, base, ft, contacts; and truth, sensors from wbe sim)");
     }
     if ((top_seen & (1U << k)) != 0) {
       return Fail(std::string(kTopKeys[k]) + ": given twice");
@@ -633,6 +663,11 @@ struct ReplayLineParser::Handler {
         break;
       case kKeyContacts:
         pending = Pending::kContactsArray;
+        break;
+      case kKeyTruth:
+      case kKeySensors:
+        extension_key = k;
+        pending = Pending::kExtensionObject;
         break;
       default:
         break;
@@ -667,6 +702,7 @@ struct ReplayLineParser::Handler {
   bool failed = false;
   bool skip_t_next = false;
   int which = 0;  ///< 0 q, 1 dq, 2 ddq
+  int extension_key = kKeyTruth;
   int joint = 0;
   VectorOwner vec_owner = VectorOwner::kBase;
   int vec_index = 0;

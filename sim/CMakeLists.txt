@@ -4,6 +4,7 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
 add_library(wbe_sim
   src/actuators.cpp
+  src/meshes.cpp
   src/plant.cpp
   src/scenario.cpp
   src/sensors.cpp
@@ -14,7 +15,7 @@ target_include_directories(wbe_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(wbe_sim
   PUBLIC wbe::core
-  PRIVATE wbe::warnings PkgConfig::BULLET yaml-cpp)
+  PRIVATE wbe::warnings PkgConfig::BULLET yaml-cpp urdfdom::urdfdom_model)
 # Bullet's headers are not ours to warn about.
 get_target_property(_wbe_bullet_includes PkgConfig::BULLET INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(wbe_sim SYSTEM PRIVATE ${_wbe_bullet_includes})

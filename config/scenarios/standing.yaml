@@ -1,5 +1,7 @@
-# Floating base standing on the ground (a plane, friction 1), soles as boxes fitted to the
-# iCub sole meshes; the joint PD in voltage holds a slightly crouched pose.
+# Floating base standing on flat, rigid ground (a plane, friction 1), on the convex hulls of the
+# iCub meshes (the sole meshes' flat bottoms; the robot is placed with its lowest hull point on
+# the ground); the joint PD in voltage holds a slightly crouched pose. For a compliant floor add
+# ground_stiffness: 1.0e5 and ground_damping: 3640 under contacts (N/m, N s/m; docs/sim.md).
 description: floating base standing on flat ground
 duration: 2.0
 time_step: 0.001

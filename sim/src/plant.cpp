@@ -9,10 +9,17 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
 #include <stdexcept>
 
 #include "bullet_util.hpp"
+#include "wbe/sim/meshes.hpp"
 
 // A missing BT_USE_DOUBLE_PRECISION against the -float64 libraries is an ABI break.
 static_assert(sizeof(btScalar) == 8,
@@ -29,6 +36,117 @@ namespace {
 constexpr int kRobotGroup = 1 << 6;
 constexpr int kMaxPendingWrenches = 32;
 
+/// A static object whose contact with the robot is a spring k and damper c as a whole.
+struct Compliance {
+  const btCollisionObject* object = nullptr;
+  double stiffness = 0.0;  ///< [N/m]
+  double damping = 0.0;    ///< [N s/m]
+};
+
+/// The multibody world, with the compliant contacts calibrated right before each solve.
+///
+/// Bullet turns a contact point's stiffness k_p and damping c_p into cfm = 1 / (dt (dt k_p +
+/// c_p)) and erp = dt k_p / (dt k_p + c_p); at rest its sequential-impulse fixed point is
+/// lambda cfm = erp depth / dt, i.e. a force k_p depth *per point*. A flat face resting on a
+/// plane has up to 4 manifold points per link, so an object's k given per point made the
+/// contact n times stiffer (the standing robot sank 0.73 mm where W/k = 3.2 mm). Here each of
+/// the n points touching a compliant object gets k/n and c/n, so the object as a whole is the
+/// spring k: n points at a common depth d carry k d in total.
+class CompliantWorld : public btMultiBodyDynamicsWorld {
+ public:
+  using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
+  std::array<Compliance, 2> compliant{};
+  int n_compliant = 0;
+
+  void solveConstraints(btContactSolverInfo& info) override {
+    btDispatcher* dispatcher = getDispatcher();
+    const int nm = dispatcher->getNumManifolds();
+    for (int c = 0; c < n_compliant; ++c) {
+      const Compliance& object = compliant[c];
+      int points = 0;
+      for (int m = 0; m < nm; ++m) {
+        const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+        if (manifold->getBody0() != object.object && manifold->getBody1() != object.object) {
+          continue;
+        }
+        for (int k = 0; k < manifold->getNumContacts(); ++k) {
+          if (manifold->getContactPoint(k).getDistance() <= 0.0) {
+            ++points;
+          }
+        }
+      }
+      const double n = std::max(points, 1);
+      for (int m = 0; m < nm; ++m) {
+        btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+        if (manifold->getBody0() != object.object && manifold->getBody1() != object.object) {
+          continue;
+        }
+        for (int k = 0; k < manifold->getNumContacts(); ++k) {
+          btManifoldPoint& pt = manifold->getContactPoint(k);
+          pt.m_contactPointFlags |= BT_CONTACT_FLAG_CONTACT_STIFFNESS_DAMPING;
+          pt.m_contactPointFlags &=
+              ~(BT_CONTACT_FLAG_HAS_CONTACT_CFM | BT_CONTACT_FLAG_HAS_CONTACT_ERP);
+          pt.m_combinedContactStiffness1 = object.stiffness / n;
+          pt.m_combinedContactDamping1 = object.damping / n;
+        }
+      }
+    }
+    btMultiBodyDynamicsWorld::solveConstraints(info);
+  }
+};
+
+/// A mesh's reduced hull, scaled; read once per process per (file, scale, directions).
+struct CachedHull {
+  std::vector<Vec3> points;
+};
+
+std::shared_ptr<const CachedHull> LoadHull(const std::filesystem::path& file, const Vec3& scale,
+                                           int directions) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const CachedHull>> cache;
+  std::error_code ec;
+  const auto canonical = std::filesystem::weakly_canonical(file, ec);
+  std::ostringstream key;
+  key.precision(17);
+  key << (ec ? file : canonical).string() << '|' << scale.x() << ' ' << scale.y() << ' '
+      << scale.z() << '|' << directions;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = cache.find(key.str()); it != cache.end()) {
+      return it->second;
+    }
+  }
+  StlMesh mesh = ReadBinaryStl(file);  // throws MeshError naming the file
+  for (Vec3& v : mesh.vertices) {
+    v = v.cwiseProduct(scale);
+  }
+  auto hull = std::make_shared<CachedHull>();
+  hull->points = ReducedHullPoints(mesh.vertices, directions);
+  const std::lock_guard<std::mutex> lock(mutex);
+  cache.emplace(key.str(), hull);
+  return hull;
+}
+
+/// Edge lengths of the uniform box with a link's mass and principal moments, and its axes.
+bool InertiaBox(double mass, const Mat3& inertia, Vec3* size, Mat3* axes) {
+  if (!(mass > 0.0) || !inertia.allFinite()) {
+    return false;
+  }
+  Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (inertia + inertia.transpose()));
+  Mat3 Q = eig.eigenvectors();
+  if (Q.determinant() < 0.0) {
+    Q.col(2) = -Q.col(2);
+  }
+  const Vec3 I = eig.eigenvalues();
+  // I1 = m (b^2 + c^2) / 12, ...  =>  a^2 = 6 (I2 + I3 - I1) / m
+  for (int i = 0; i < 3; ++i) {
+    const double sq = 6.0 * (I.sum() - 2.0 * I[i]) / mass;
+    (*size)[i] = std::sqrt(std::max(sq, 1e-6));  // at least 1 mm
+  }
+  *axes = Q;
+  return true;
+}
+
 }  // namespace
 
 struct Plant::Bullet {
@@ -36,7 +154,7 @@ struct Plant::Bullet {
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
-  btMultiBodyDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  CompliantWorld world{&dispatcher, &broadphase, &solver, &config};
   std::unique_ptr<btMultiBody> mb;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;  ///< index = body
@@ -184,6 +302,16 @@ Plant::Plant(const core::Model& model, const PlantOptions& options)
     auto shape = std::make_unique<btBoxShape>(ToBt(Vec3(0.5 * box.size)));
     compounds[f.body]->addChildShape(ToBt(X_link_box), shape.get());
     bt.shapes.push_back(std::move(shape));
+    LinkCollider info;
+    info.link = box.frame;
+    info.body = f.body;
+    info.kind = LinkCollider::Kind::kBox;
+    info.X_body_shape = f.X_body_frame * box.X_frame_box;
+    info.box_size = box.size;
+    colliders_.push_back(std::move(info));
+  }
+  if (options.urdf_colliders) {
+    BuildUrdfColliders(compounds);
   }
   bt.colliders.resize(nb_);
   for (BodyIndex b = 0; b < nb_; ++b) {
@@ -209,6 +337,12 @@ Plant::Plant(const core::Model& model, const PlantOptions& options)
     bt.shapes.push_back(std::move(plane));
     bt.world.addCollisionObject(bt.ground.get(), btBroadphaseProxy::StaticFilter,
                                 btBroadphaseProxy::AllFilter);
+    if (options.ground_stiffness > 0.0) {
+      bt.world.compliant[bt.world.n_compliant++] = {bt.ground.get(), options.ground_stiffness,
+                                                    options.ground_damping};
+    } else if (options.ground_stiffness < 0.0 || options.ground_damping < 0.0) {
+      throw std::runtime_error(who + "ground stiffness and damping must not be negative");
+    }
   }
   if (options.wall) {
     const CompliantWall& w = *options.wall;
@@ -217,7 +351,10 @@ Plant::Plant(const core::Model& model, const PlantOptions& options)
     bt.wall->setCollisionShape(box.get());
     bt.wall->setWorldTransform(ToBt(w.X_world_wall));
     bt.wall->setFriction(w.friction);
-    bt.wall->setContactStiffnessAndDamping(w.stiffness, w.damping);
+    if (!(w.stiffness > 0.0) || !(w.damping >= 0.0)) {
+      throw std::runtime_error(who + "the wall needs a positive stiffness and a damping >= 0");
+    }
+    bt.world.compliant[bt.world.n_compliant++] = {bt.wall.get(), w.stiffness, w.damping};
     bt.shapes.push_back(std::move(box));
     bt.world.addCollisionObject(bt.wall.get(), btBroadphaseProxy::StaticFilter,
                                 btBroadphaseProxy::AllFilter);
@@ -270,6 +407,137 @@ Plant::Plant(const core::Model& model, const PlantOptions& options)
 }
 
 Plant::~Plant() = default;
+
+double Plant::LowestColliderHeight() const {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const LinkCollider& c : colliders_) {
+    const Transform X = FramePoseWorld(body_frame_[c.body]) * c.X_body_shape;
+    auto consider = [&](const Vec3& p) { lowest = std::min(lowest, X.Apply(p).z()); };
+    switch (c.kind) {
+      case LinkCollider::Kind::kMeshHull:
+        for (const Vec3& p : c.hull_points) {
+          consider(p);
+        }
+        break;
+      case LinkCollider::Kind::kSphere:
+        lowest = std::min(lowest, X.p.z() - c.radius);
+        break;
+      default: {
+        // boxes exactly; a cylinder by its bounding box (conservative)
+        const Vec3 half = c.kind == LinkCollider::Kind::kCylinder
+                              ? Vec3(c.radius, c.radius, 0.5 * c.length)
+                              : Vec3(0.5 * c.box_size);
+        for (int k = 0; k < 8; ++k) {
+          consider(Vec3((k & 1) != 0 ? half.x() : -half.x(), (k & 2) != 0 ? half.y() : -half.y(),
+                        (k & 4) != 0 ? half.z() : -half.z()));
+        }
+      }
+    }
+  }
+  return lowest;
+}
+
+void Plant::BuildUrdfColliders(const std::vector<btCompoundShape*>& compounds) {
+  const std::filesystem::path urdf = model_.source();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(urdf, ec)) {
+    warnings_.push_back("model '" + model_.robot_name() + "': its source '" + model_.source() +
+                        "' is not a file, so no colliders come from its <collision> elements");
+    return;
+  }
+  const std::vector<UrdfCollision> collisions = ReadUrdfCollisions(urdf);
+  auto& bt = *bt_;
+  for (const UrdfCollision& c : collisions) {
+    const auto frame = model_.FindFrame(c.link);
+    if (!frame) {
+      warnings_.push_back(urdf.string() + ": link '" + c.link +
+                          "' has a <collision> but is not a frame of the model; skipped");
+      continue;
+    }
+    const core::Frame& f = model_.frames()[*frame];
+    LinkCollider info;
+    info.link = c.link;
+    info.body = f.body;
+    info.X_body_shape = f.X_body_frame * c.X_link_geometry;
+    std::unique_ptr<btCollisionShape> shape;
+    switch (c.kind) {
+      case UrdfCollision::Kind::kMesh: {
+        std::string failure;
+        try {
+          info.mesh = ResolveMeshUri(c.uri, urdf);
+          const auto hull = LoadHull(info.mesh, c.scale, options_.hull_directions);
+          info.kind = LinkCollider::Kind::kMeshHull;
+          info.hull_points = hull->points;
+          auto convex = std::make_unique<btConvexHullShape>();
+          for (const Vec3& p : hull->points) {
+            convex->addPoint(ToBt(p), false);
+          }
+          convex->recalcLocalAabb();
+          // The hull is the mesh's outline: no margin around it (Bullet's default is 4 cm).
+          convex->setMargin(0.0);
+          shape = std::move(convex);
+        } catch (const MeshError& e) {
+          failure = e.what();
+        }
+        if (!shape) {
+          Vec3 size;
+          Mat3 axes;
+          if (!InertiaBox(c.mass, c.inertia, &size, &axes)) {
+            warnings_.push_back("link '" + c.link + "': collision mesh '" + c.uri + "' unusable (" +
+                                failure +
+                                "), and the link has no mass to fit a box to: no collider");
+            continue;
+          }
+          info.kind = LinkCollider::Kind::kFallbackBox;
+          info.X_body_shape = f.X_body_frame * c.X_link_inertial * Transform{axes, Vec3::Zero()};
+          info.box_size = size;
+          shape = std::make_unique<btBoxShape>(ToBt(Vec3(0.5 * size)));
+          std::ostringstream dims;
+          dims << size.x() << " x " << size.y() << " x " << size.z() << " m";
+          warnings_.push_back("link '" + c.link + "': collision mesh '" + c.uri + "' unusable (" +
+                              failure + "); using a box with the link's inertia (" + dims.str() +
+                              ")");
+        }
+        break;
+      }
+      case UrdfCollision::Kind::kBox:
+        if (!(c.size.minCoeff() > 0.0)) {
+          warnings_.push_back(urdf.string() + ": link '" + c.link +
+                              "': <box> needs positive sizes; skipped");
+          continue;
+        }
+        info.kind = LinkCollider::Kind::kBox;
+        info.box_size = c.size;
+        shape = std::make_unique<btBoxShape>(ToBt(Vec3(0.5 * c.size)));
+        break;
+      case UrdfCollision::Kind::kSphere:
+        if (!(c.radius > 0.0)) {
+          warnings_.push_back(urdf.string() + ": link '" + c.link +
+                              "': <sphere> needs a positive radius; skipped");
+          continue;
+        }
+        info.kind = LinkCollider::Kind::kSphere;
+        info.radius = c.radius;
+        shape = std::make_unique<btSphereShape>(c.radius);
+        break;
+      case UrdfCollision::Kind::kCylinder:
+        if (!(c.radius > 0.0) || !(c.length > 0.0)) {
+          warnings_.push_back(urdf.string() + ": link '" + c.link +
+                              "': <cylinder> needs a positive radius and length; skipped");
+          continue;
+        }
+        info.kind = LinkCollider::Kind::kCylinder;
+        info.radius = c.radius;
+        info.length = c.length;
+        shape = std::make_unique<btCylinderShapeZ>(btVector3(c.radius, c.radius, 0.5 * c.length));
+        break;
+    }
+    const Transform X_link_shape = X_body_link_[info.body].Inverse() * info.X_body_shape;
+    compounds[info.body]->addChildShape(ToBt(X_link_shape), shape.get());
+    bt.shapes.push_back(std::move(shape));
+    colliders_.push_back(std::move(info));
+  }
+}
 
 void Plant::SetState(const VecX& q, const VecX& dq, const Transform& X_world_base,
                      const Vec3& v_base_world, const Vec3& w_base_world) {
@@ -403,6 +671,9 @@ void Plant::GatherContacts() {
   btCollisionDispatcher& dispatcher = bt_->dispatcher;
   const btMultiBody* mb = bt_->mb.get();
   int points = 0;
+  int penetrating = 0;
+  double depth_sum = 0.0;
+  double depth_max = 0.0;
   for (BodyIndex b = 0; b < nb_; ++b) {
     f_contact_[b].setZero();
     n_contact_[b].setZero();
@@ -420,6 +691,11 @@ void Plant::GatherContacts() {
     }
     for (int k = 0; k < manifold->getNumContacts(); ++k) {
       const btManifoldPoint& pt = manifold->getContactPoint(k);
+      if (pt.getDistance() <= 0.0) {
+        depth_sum -= pt.getDistance();
+        depth_max = std::max(depth_max, -pt.getDistance());
+        ++penetrating;
+      }
       const btVector3 impulse = pt.m_normalWorldOnB * pt.m_appliedImpulse +
                                 pt.m_lateralFrictionDir1 * pt.m_appliedImpulseLateral1 +
                                 pt.m_lateralFrictionDir2 * pt.m_appliedImpulseLateral2;
@@ -445,6 +721,8 @@ void Plant::GatherContacts() {
     }
   }
   truth_.contact_points = points;
+  truth_.penetration_mean = penetrating > 0 ? depth_sum / penetrating : 0.0;
+  truth_.penetration_max = depth_max;
 }
 
 void Plant::NewtonEuler() {

@@ -278,11 +278,19 @@ class ScenarioParser {
 
   void ParseContacts(const YAML::Node& v, const std::string& path, Scenario* s) {
     in_.ForEach(
-        v, path, {"ground", "friction", "boxes", "wall"},
+        v, path,
+        {"ground", "friction", "ground_stiffness", "ground_damping", "link_colliders", "boxes",
+         "wall"},
         [&](const std::string& key, const YAML::Node& x, const std::string& p) {
           if (key == "ground") {
             s->ground = in_.Bool(x, p);
             ground_given_ = true;
+          } else if (key == "ground_stiffness") {
+            s->ground_stiffness = in_.Positive(x, p, true);
+          } else if (key == "ground_damping") {
+            s->ground_damping = in_.Positive(x, p, true);
+          } else if (key == "link_colliders") {
+            s->link_colliders = in_.Bool(x, p);
           } else if (key == "friction") {
             s->ground_friction = in_.Positive(x, p);
           } else if (key == "boxes") {

@@ -1,6 +1,7 @@
 #include "wbe/sim/simulation.hpp"
 
 #include <cmath>
+#include <iostream>
 
 #include "wbe/core/dynamics.hpp"
 
@@ -84,6 +85,9 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
   options.joint_limits = scenario.joint_limits;
   options.ground = scenario.ground;
   options.ground_friction = scenario.ground_friction;
+  options.ground_stiffness = scenario.ground_stiffness;
+  options.ground_damping = scenario.ground_damping;
+  options.urdf_colliders = scenario.link_colliders;
   options.wall = scenario.wall;
   options.solver_iterations = scenario.solver_iterations;
   for (const auto& [frame, box] : scenario.boxes) {
@@ -92,8 +96,9 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
   }
   if (scenario.base == Scenario::BaseMode::kStanding) {
     options.X_world_base = StandingBasePose(model, q0_, scenario.base_position, scenario.base_rpy);
-    if (scenario.boxes.empty()) {
-      // Boxes fitted to the outline of the iCub sole meshes, bottom face on the sole frame.
+    if (scenario.boxes.empty() && !scenario.link_colliders) {
+      // Without the mesh hulls: boxes fitted to the outline of the iCub sole meshes, bottom face on
+      // the sole frame.
       for (const char* sole : {"l_sole", "r_sole"}) {
         BoxCollider box;
         box.frame = sole;
@@ -106,7 +111,19 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
     options.X_world_base = Transform::FromXyzRpy(scenario.base_position, scenario.base_rpy);
   }
   plant_ = std::make_unique<Plant>(model, options);
+  for (const std::string& warning : plant_->warnings()) {
+    std::cerr << "sim: scenario '" << scenario.name << "': warning: " << warning << "\n";
+  }
   plant_->SetState(q0_, VecX::Zero(nq), options.X_world_base);
+  if (scenario.base == Scenario::BaseMode::kStanding) {
+    // The soles' frames are on z = 0; the colliders' lowest point (the sole meshes reach
+    // 10.5 mm below the iCub sole frames) is put on the ground instead.
+    const double lowest = plant_->LowestColliderHeight();
+    if (std::isfinite(lowest) && lowest != options.ground_height) {
+      options.X_world_base.p.z() += options.ground_height - lowest;
+      plant_->SetState(q0_, VecX::Zero(nq), options.X_world_base);
+    }
+  }
 
   // --- actuators and the torques that hold the initial pose ---
   preload_ = VecX::Zero(nq);
@@ -240,6 +257,7 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
   u_ = VecX::Zero(nm);
   pd_joint_ = VecX::Zero(nq);
   pd_motor_ = VecX::Zero(nm);
+  external_u_ = VecX::Zero(nm);
   scratch3_ = VecX::Zero(3);
   scratch6_ = VecX::Zero(6);
   sample_.q = VecX::Zero(nq);
@@ -258,6 +276,17 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
 }
 
 Simulation::~Simulation() = default;
+
+Status Simulation::SetMotorVoltages(const Eigen::Ref<const VecX>& voltage) {
+  if (!actuators_ || voltage.size() != external_u_.size()) {
+    return Status::kBadSize;
+  }
+  if (!voltage.allFinite()) {
+    return Status::kNonFinite;
+  }
+  external_u_ = voltage;
+  return Status::kOk;
+}
 
 Status Simulation::Step() {
   Plant& plant = *plant_;
@@ -283,6 +312,7 @@ Status Simulation::Step() {
       actuators_->JointToMotor(pd_joint_, pd_motor_);
       u_ += pd_motor_;
     }
+    u_ += external_u_;
     for (std::size_t p = 0; p < program_motor_.size(); ++p) {
       u_[program_motor_[p]] += scenario_.voltages[p].program.Value(t);
     }

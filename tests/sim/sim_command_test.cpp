@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sim_test_util.hpp"
+#include "wbe/core/dynamics.hpp"
 
 #ifdef WBE_EXE
 
@@ -177,6 +178,79 @@ TEST(SimCommand, ReplayRecoversThePushExactlyWithoutNoise) {
   EXPECT_GT(max_push, 1.0) << "the push must be on in the window";
 }
 
+TEST(SimCommand, ReplayReadsAWbeSimLogDirectlyAndMatchesItsTruth) {
+  // `wbe sim` piped straight into `wbe replay`: the log's extension keys `truth` and `sensors`
+  // are skipped by the replay reader, and each output line matches the truth of its input
+  // line. Noise off, so the tolerance is the estimator's rounding (see the split test above).
+  const auto log = Temp("direct_in.jsonl");
+  const auto out = Temp("direct_out.jsonl");
+  const std::string pipeline = "sim --scenario " +
+                               test::SourcePath("config/scenarios/push_left_hand.yaml").string() +
+                               " --duration 0.7 --log - | tee " + log.string() + " | " + WBE_EXE +
+                               " replay --input - " + "--output " + out.string();
+  const ProcessResult run = Wbe(pipeline);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<nlohmann::json> input = Lines(log);
+  const std::vector<nlohmann::json> estimates = Lines(out);
+  ASSERT_EQ(input.size(), 700U);
+  ASSERT_EQ(estimates.size(), input.size());
+  double max_push = 0.0;
+  for (std::size_t n = 0; n < estimates.size(); ++n) {
+    const auto& e = estimates[n];
+    ASSERT_TRUE(input[n].contains("truth") && input[n].contains("sensors"));
+    const auto& t = input[n]["truth"];
+    ASSERT_FALSE(e.contains("error")) << e.dump();
+    ASSERT_NEAR(e["t"].get<double>(), input[n]["t"].get<double>(), 1e-12);
+    for (const char* frame : {"l_hand", "root_link", "r_hand"}) {
+      for (int i = 0; i < 6; ++i) {
+        ASSERT_NEAR(e["contact_wrenches"][frame][i].get<double>(),
+                    t["contact_wrenches"][frame][i].get<double>(), 1e-6)
+            << frame << " line " << n;
+      }
+    }
+    const auto& f = t["contact_wrenches"]["l_hand"];
+    max_push =
+        std::max(max_push, std::hypot(f[0].get<double>(), f[1].get<double>(), f[2].get<double>()));
+    for (const auto& [joint, value] : t["external_joint_torques"].items()) {
+      ASSERT_NEAR(e["external_joint_torques"][joint].get<double>(), value.get<double>(), 1e-6)
+          << joint << " line " << n;
+    }
+  }
+  EXPECT_NEAR(max_push, 5.0, 1e-9) << "the 5 N push is on in the window";
+
+  // Only those two keys are accepted, and only with an object value; any other unknown key
+  // is still an error, on its line.
+  std::string line;
+  {
+    std::ifstream first(log);
+    std::getline(first, line);
+  }
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string edited = line;
+    const auto at = edited.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return edited.replace(at, from.size(), to);
+  };
+  const auto bad = Temp("direct_bad.jsonl");
+  std::ofstream(bad) << with("\"truth\":", "\"truthy\":") << "\n"
+                     << with("\"sensors\":", "\"sensors\":5,\"x\":") << "\n"
+                     << with("\"truth\":", "\"truth\":[1,{\"a\":2}],\"y\":") << "\n"
+                     << line << "\n";
+  const auto bad_out = Temp("direct_bad_out.jsonl");
+  const ProcessResult rejected =
+      Wbe("replay --input " + bad.string() + " --output " + bad_out.string());
+  EXPECT_NE(rejected.exit_code, 0);
+  const std::vector<nlohmann::json> records = Lines(bad_out);
+  ASSERT_EQ(records.size(), 4U);
+  EXPECT_NE(records[0].value("error", "").find("unknown key 'truthy'"), std::string::npos)
+      << records[0].dump();
+  EXPECT_NE(records[1].value("error", "").find("sensors: expected an object"), std::string::npos)
+      << records[1].dump();
+  EXPECT_NE(records[2].value("error", "").find("truth: expected an object"), std::string::npos)
+      << records[2].dump();
+  EXPECT_FALSE(records[3].contains("error")) << records[3].dump();
+}
+
 TEST(SimCommand, ReplayRecoversTheSoleWrenchesOfAStandingRobot) {
   // Floating base on the ground: the ground's wrench on each foot (from Bullet's contact
   // impulses) is what the estimator finds at the soles, from the leg F/T sensors.
@@ -220,6 +294,40 @@ TEST(SimCommand, ReplayWithFtNoiseErrsByTheNoise) {
     EXPECT_LT(std::abs(sum / n), 4.0 * sigma / std::sqrt(n)) << "axis " << axis << ": bias";
     EXPECT_NEAR(std::sqrt(sq / n), sigma, 0.1 * sigma) << "axis " << axis << ": RMS";
   }
+  // tau_e of the left-arm joints comes from the hand wrench alone, which is the l_arm_ft
+  // reading carried to the hand: its error at joint j (world axis a_j through p_j) is the
+  // sensor noise (delta_m, delta_f at the sensor origin p_s) seen from the joint,
+  // a_j . (delta_m + (p_s - p_j) x delta_f), of variance
+  // sigma_m^2 + sigma_f^2 |a_j x (p_s - p_j)|^2 (isotropic, independent axes). The pose barely
+  // moves under the 5 N push (springs), so the first sample's kinematics serve.
+  const double sigma_m = 0.005;
+  const core::Model& model = test::Icub();
+  core::VecX q = core::VecX::Zero(model.nq());
+  for (const auto& [joint, value] : truth[0]["truth"]["q"].items()) {
+    q[model.JointIndexOf(joint)] = value.get<double>();
+  }
+  core::Data data(model);
+  ASSERT_EQ(core::ForwardKinematics(model, &data, q), core::Status::kOk);
+  const core::Vec3 p_s =
+      core::FramePose(model, data, model.sensors()[model.SensorIndexOf("l_arm_ft")].frame).p;
+  int checked = 0;
+  for (const char* name : {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
+                           "l_wrist_prosup", "l_wrist_pitch", "l_wrist_yaw"}) {
+    const core::Joint& joint = model.joints()[model.JointIndexOf(name)];
+    const core::Transform& X = data.X_base_body[joint.body];
+    const core::Vec3 a = X.R.col(2);
+    const double predicted =
+        std::sqrt(sigma_m * sigma_m + sigma * sigma * a.cross(p_s - X.p).squaredNorm());
+    double sq = 0.0;
+    for (std::size_t k = 0; k < estimates.size(); ++k) {
+      const double e = estimates[k]["external_joint_torques"][name].get<double>() -
+                       truth[k]["truth"]["external_joint_torques"][name].get<double>();
+      sq += e * e;
+    }
+    EXPECT_NEAR(std::sqrt(sq / n), predicted, 0.1 * predicted) << name << ": tau_e RMS";
+    ++checked;
+  }
+  EXPECT_EQ(checked, 7);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "sim_test_util.hpp"
@@ -95,6 +96,13 @@ TEST(Scenario, BadFilesNameTheKeyAndLine) {
   EXPECT_NE(
       ScenarioError("duration: 1\ntruth_frames: [l_hand, l_forearm]\n").find("same sub-model"),
       std::string::npos);
+  const std::string stiffness = ScenarioError("duration: 1\ncontacts:\n  ground_stiffness: -5.0\n");
+  EXPECT_NE(stiffness.find("s.yaml:3:21: key 'contacts.ground_stiffness'"), std::string::npos)
+      << stiffness;
+  const std::string colliders = ScenarioError("duration: 1\ncontacts: {link_colliders: maybe}\n");
+  EXPECT_NE(colliders.find("key 'contacts.link_colliders'"), std::string::npos) << colliders;
+  const std::string key = ScenarioError("duration: 1\ncontacts: {ground_stifness: 1}\n");
+  EXPECT_NE(key.find("unknown key 'ground_stifness'"), std::string::npos) << key;
   // And from a file, with the file's name.
   try {
     (void)LoadScenario(Fixture("bad_key.yaml"));
@@ -163,6 +171,17 @@ TEST(Simulation, SameScenarioTwiceIsBitForBitIdentical) {
   Scenario other = s;
   other.sensors.seed = 8;
   EXPECT_FALSE(RunBytes(other, 150) == a) << "the seed must matter";
+}
+
+TEST(Simulation, StandingOnTheHullsTwiceIsBitForBitIdentical) {
+  // Contacts on the mesh hulls (8 manifold points, the first Plant reads the meshes, the
+  // second takes them from the per-process cache): the same bytes.
+  Scenario s = LoadScenario(ScenarioPath("standing"));
+  s.sensors.ft.stddev.setConstant(0.1);
+  const std::string a = RunBytes(s, 300);
+  const std::string b = RunBytes(s, 300);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_TRUE(a == b);
 }
 
 TEST(Simulation, PushTruthIsTheScriptedWrenchAndItsJointProjection) {
@@ -269,55 +288,26 @@ TEST(Simulation, StandingContactTruthBalancesBulletsMomentum) {
   EXPECT_NEAR(normal[250], weight, 0.01 * weight) << "the soles carry the weight at rest";
   double max_force_error = 0.0;
   double max_moment_error = 0.0;
-  // From 0.1 s: the first steps settle the contacts (impulsive, not differentiable).
+  // From 0.1 s: the first steps settle the contacts. The step's own difference: semi-implicit
+  // Euler changes the momentum by exactly dt times the step's forces (taken at the step's
+  // start positions), while the rigid hull contacts' total force varies from step to step by a
+  // few N (Gauss-Seidel redistributing it over the manifold points), which a central
+  // difference would average over two steps.
+  double max_step_change = 0.0;
   for (std::size_t n = 100; n + 1 < H.size(); ++n) {
-    const Vec6 dH = (H[n + 1] - H[n - 1]) / (2.0 * dt);
+    const Vec6 dH = (H[n + 1] - H[n]) / dt;
+    max_step_change = std::max(max_step_change, (W[n] - W[n - 1]).head<3>().cwiseAbs().maxCoeff());
     max_force_error = std::max(max_force_error, (dH - W[n]).head<3>().cwiseAbs().maxCoeff());
     max_moment_error = std::max(max_moment_error, (dH - W[n]).tail<3>().cwiseAbs().maxCoeff());
   }
   EXPECT_LT(max_force_error, 0.5) << "N, against a 15 N push and a 324 N weight";
   EXPECT_LT(max_moment_error, 0.3) << "N m";
+  std::cout << "largest step-to-step change of the total external force: " << max_step_change
+            << " N\n";
   EXPECT_GT(simulation.plant().truth().contact_points, 3);
 }
 
-/// Base height after standing for 0.4 s on the rigid ground or on a compliant floor of
-/// stiffness k (0 = rigid).
-double StandingHeight(double k) {
-  Scenario s = LoadScenario(ScenarioPath("standing"));
-  s.duration = 0.4;
-  if (k > 0.0) {
-    s.ground = false;
-    CompliantWall floor;
-    floor.X_world_wall = Transform::FromXyzRpy(Vec3(0, 0, -0.05), Vec3::Zero());
-    floor.size = Vec3(2.0, 2.0, 0.1);
-    floor.stiffness = k;
-    floor.damping = 500.0;
-    floor.friction = 1.0;
-    s.wall = floor;
-  }
-  Simulation simulation(Icub(), s, &Shipped());
-  double fz = 0.0;
-  while (!simulation.done()) {
-    EXPECT_EQ(simulation.Step(), core::Status::kOk);
-  }
-  for (BodyIndex b = 0; b < Icub().nbodies(); ++b) {
-    const Transform X =
-        simulation.plant().FramePoseWorld(Icub().FrameIndexOf(Icub().bodies()[b].name));
-    fz += (X.R * simulation.truth().contact_wrench[b].head<3>()).z();
-  }
-  EXPECT_NEAR(fz, Icub().total_mass() * 9.81, 0.02 * Icub().total_mass() * 9.81);
-  return simulation.truth().X_world_base.p.z();
-}
-
-TEST(Simulation, ACompliantFloorGivesUnderTheRobotAndLessWhenStiffer) {
-  // Bullet's contact stiffness and damping (ERP/CFM) are not an exact spring (docs/sim.md):
-  // only the ordering is asserted, plus the weight being carried.
-  const double rigid = StandingHeight(0.0);
-  const double soft = StandingHeight(1e5);
-  const double stiffer = StandingHeight(4e5);
-  EXPECT_LT(soft, stiffer - 1e-4);
-  EXPECT_LT(stiffer, rigid - 1e-5);
-}
+// The compliant floor is tested exactly in compliance_test.cpp (F/k, W/k).
 
 TEST(Simulation, ImuAtRestReadsMinusGravityInItsFrameAndNoiseIsSeeded) {
   Scenario s = LoadScenario(ScenarioPath("static_pose"));

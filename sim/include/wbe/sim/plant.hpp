@@ -27,6 +27,9 @@
 
 #include "wbe/core/dynamics.hpp"
 #include "wbe/core/model.hpp"
+#include "wbe/sim/meshes.hpp"
+
+class btCompoundShape;
 
 namespace wbe::sim {
 
@@ -46,8 +49,9 @@ struct BoxCollider {
   Transform X_frame_box;             ///< pose of the box centre in the frame
 };
 
-/// A compliant wall: a static box whose contacts are a spring-damper (Bullet contact
-/// stiffness and damping), for stiffness experiments.
+/// A compliant wall: a static box whose contact with the robot is a spring-damper of the given
+/// stiffness and damping *as a whole* (divided over the contact points, see docs/sim.md), for
+/// stiffness experiments: pressed with a force F it deflects F / stiffness.
 struct CompliantWall {
   Transform X_world_wall;            ///< pose of the box centre in the world
   Vec3 size = Vec3(0.05, 1.0, 1.0);  ///< full edge lengths [m]
@@ -65,6 +69,15 @@ struct PlantOptions {
   bool ground = false;                         ///< a plane z = ground_height
   double ground_height = 0.0;                  ///< [m]
   double ground_friction = 1.0;
+  /// Ground compliance, of the robot's whole contact with the ground [N/m], [N s/m]; a
+  /// stiffness of 0 is a rigid ground (Bullet's default contact).
+  double ground_stiffness = 0.0;
+  double ground_damping = 0.0;
+  /// Colliders from the URDF's <collision> elements: convex hulls of the STL meshes (reduced
+  /// to the support points of `hull_directions` directions), URDF boxes, spheres, cylinders;
+  /// a box with the link's inertia when a mesh is missing or unreadable (with a warning).
+  bool urdf_colliders = true;
+  int hull_directions = 128;
   std::vector<BoxCollider> boxes;
   std::optional<CompliantWall> wall;
   bool joint_limits = true;  ///< Bullet joint-limit constraints at the URDF limits
@@ -111,6 +124,11 @@ struct PlantTruth {
   /// Per body: the total wrench applied by AddExternalWrench, about the body's root link frame.
   std::vector<Vec6> applied_wrench;
   int contact_points = 0;
+  /// Bullet's penetration depth of the penetrating contact points (distance <= 0) at the step's
+  /// start: their mean and maximum [m] (0 without contact). On a compliant object at rest the
+  /// contact force is its stiffness times the mean (docs/sim.md).
+  double penetration_mean = 0.0;
+  double penetration_max = 0.0;
 };
 
 class Plant {
@@ -141,6 +159,14 @@ class Plant {
   [[nodiscard]] double time() const { return time_; }
   [[nodiscard]] double time_step() const { return options_.time_step; }
   [[nodiscard]] const PlantOptions& options() const { return options_; }
+  /// The collision shapes made at setup (URDF colliders, fallbacks, scenario boxes).
+  [[nodiscard]] const std::vector<LinkCollider>& colliders() const { return colliders_; }
+  /// Setup: the lowest world height [m] of any collider at the current state (+inf without
+  /// colliders); standing uses it to put the robot on the ground.
+  [[nodiscard]] double LowestColliderHeight() const;
+  /// Setup defects that did not stop the plant (a missing mesh and its fallback, ...), each
+  /// naming the link and the file.
+  [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
 
   /// Cycle: current (end of last step) joint positions and velocities, model order.
   void JointState(Eigen::Ref<VecX> q, Eigen::Ref<VecX> dq) const;
@@ -166,6 +192,7 @@ class Plant {
 
  private:
   struct Bullet;
+  void BuildUrdfColliders(const std::vector<btCompoundShape*>& compounds);
   void CaptureStartKinematics();
   void ForwardAccelerations();
   void NewtonEuler();
@@ -197,6 +224,8 @@ class Plant {
   std::vector<Vec3> Fe_sub_, Ne_sub_;        ///< subtree external wrench, about world origin
   VecX u_start_, u_end_, tau_cmd_, q_start_;
   std::vector<FrameWrench> pending_;
+  std::vector<LinkCollider> colliders_;
+  std::vector<std::string> warnings_;
   PlantTruth truth_;
 };
 

@@ -106,7 +106,12 @@ struct Scenario {
 
   bool ground = false;  ///< on by default for standing
   double ground_friction = 1.0;
-  std::vector<std::pair<Named, BoxCollider>> boxes;  ///< default for standing: both soles
+  double ground_stiffness = 0.0;  ///< [N/m] of the whole robot-ground contact; 0 = rigid
+  double ground_damping = 0.0;    ///< [N s/m]
+  /// Colliders from the URDF (convex hulls of the STL meshes; PlantOptions::urdf_colliders).
+  bool link_colliders = true;
+  /// Extra boxes; without link colliders, standing defaults to boxes under both soles.
+  std::vector<std::pair<Named, BoxCollider>> boxes;
   std::optional<CompliantWall> wall;
   int solver_iterations = 30;
 

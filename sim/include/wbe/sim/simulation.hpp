@@ -52,6 +52,11 @@ class Simulation {
 
   /// Cycle: one plant step; then sample() describes the step's start.
   core::Status Step();
+  /// Cycle: extra motor voltages [V] (per motor, actuators()->motor_names() order) added to the
+  /// scenario's programs and PD from the next Step on, held until changed: the input of an
+  /// external controller (wbe experiment). kBadSize on a wrong size or a passive scenario,
+  /// kNonFinite on NaN/inf (the previous command stays).
+  core::Status SetMotorVoltages(const Eigen::Ref<const VecX>& voltage);
   [[nodiscard]] bool done() const { return step_ >= total_steps_; }
   [[nodiscard]] std::int64_t total_steps() const { return total_steps_; }
   [[nodiscard]] const SimSample& sample() const { return sample_; }
@@ -74,7 +79,7 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t total_steps_ = 0;
   VecX q0_, vartheta0_, preload_, feedforward_, q_now_, dq_now_, q_next_, dq_next_, tau_, u_,
-      pd_joint_, pd_motor_;
+      pd_joint_, pd_motor_, external_u_;
   std::vector<bool> pd_mask_;
   std::vector<int> program_motor_;
   std::vector<FrameIndex> push_frame_;
