@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "bench_inputs.hpp"
@@ -109,54 +110,48 @@ bool FirstCallOk(benchmark::State& state, Call&& call) {
   return true;
 }
 
-void BM_Rnea(benchmark::State& state, SetupFn setup_fn) {
-  const Setup& s = setup_fn();
-  Data data(s.model);
-  VecX tau = VecX::Zero(s.model.nq());
-  auto call = [&] { return wbe::core::Rnea(s.model, &data, s.q, s.dq, s.ddq, s.base, {}, tau); };
+/// The timed loop every benchmark here shares: `call` once untimed (the benchmark fails unless
+/// it returns kOk), then repeated, with its status and `result` (the buffer it writes) kept
+/// observable so that the call cannot be elided.
+template <typename Call>
+void TimeCall(benchmark::State& state, Call&& call, const double* result) {
   if (!FirstCallOk(state, call)) {
     return;
   }
   for (auto _ : state) {
     Status status = call();
     benchmark::DoNotOptimize(status);
-    benchmark::DoNotOptimize(tau.data());
+    benchmark::DoNotOptimize(result);
     benchmark::ClobberMemory();
   }
+}
+
+void BM_Rnea(benchmark::State& state, SetupFn setup_fn) {
+  const Setup& s = setup_fn();
+  Data data(s.model);
+  VecX tau = VecX::Zero(s.model.nq());
+  TimeCall(
+      state, [&] { return wbe::core::Rnea(s.model, &data, s.q, s.dq, s.ddq, s.base, {}, tau); },
+      tau.data());
   state.counters["bodies"] = s.model.nbodies();
 }
 
 void BM_ForwardKinematics(benchmark::State& state, SetupFn setup_fn) {
   const Setup& s = setup_fn();
   Data data(s.model);
-  auto call = [&] {
-    return wbe::core::ForwardKinematics(s.model, &data, s.q, s.dq, s.ddq, s.base);
-  };
-  if (!FirstCallOk(state, call)) {
-    return;
-  }
-  for (auto _ : state) {
-    Status status = call();
-    benchmark::DoNotOptimize(status);
-    benchmark::DoNotOptimize(data.A.back().data());
-    benchmark::ClobberMemory();
-  }
+  TimeCall(
+      state,
+      [&] { return wbe::core::ForwardKinematics(s.model, &data, s.q, s.dq, s.ddq, s.base); },
+      data.A.back().data());
   state.counters["bodies"] = s.model.nbodies();
 }
 
 void BM_ForwardKinematicsPositions(benchmark::State& state, SetupFn setup_fn) {
   const Setup& s = setup_fn();
   Data data(s.model);
-  auto call = [&] { return wbe::core::ForwardKinematics(s.model, &data, s.q); };
-  if (!FirstCallOk(state, call)) {
-    return;
-  }
-  for (auto _ : state) {
-    Status status = call();
-    benchmark::DoNotOptimize(status);
-    benchmark::DoNotOptimize(data.X_base_body.back().p.data());
-    benchmark::ClobberMemory();
-  }
+  TimeCall(
+      state, [&] { return wbe::core::ForwardKinematics(s.model, &data, s.q); },
+      data.X_base_body.back().p.data());
   state.counters["bodies"] = s.model.nbodies();
 }
 
@@ -168,18 +163,13 @@ void BM_FrameJacobian(benchmark::State& state, SetupFn setup_fn) {
   if (!FirstCallOk(state, [&] { return wbe::core::ForwardKinematics(s.model, &data, s.q); })) {
     return;
   }
-  auto call = [&] {
-    return wbe::core::FrameJacobian(s.model, data, s.frame, wbe::core::JacobianFrame::kLocal, J);
-  };
-  if (!FirstCallOk(state, call)) {
-    return;
-  }
-  for (auto _ : state) {
-    Status status = call();
-    benchmark::DoNotOptimize(status);
-    benchmark::DoNotOptimize(J.data());
-    benchmark::ClobberMemory();
-  }
+  TimeCall(
+      state,
+      [&] {
+        return wbe::core::FrameJacobian(s.model, data, s.frame, wbe::core::JacobianFrame::kLocal,
+                                        J);
+      },
+      J.data());
 }
 
 /// Position kinematics of the whole tree, then the Jacobian: the work Pinocchio's
@@ -195,15 +185,7 @@ void BM_FkPositionsAndFrameJacobian(benchmark::State& state, SetupFn setup_fn) {
     }
     return wbe::core::FrameJacobian(s.model, data, s.frame, wbe::core::JacobianFrame::kLocal, J);
   };
-  if (!FirstCallOk(state, call)) {
-    return;
-  }
-  for (auto _ : state) {
-    Status status = call();
-    benchmark::DoNotOptimize(status);
-    benchmark::DoNotOptimize(J.data());
-    benchmark::ClobberMemory();
-  }
+  TimeCall(state, call, J.data());
 }
 
 /// Full (6 + nq) square mass matrix, both triangles.
@@ -211,17 +193,18 @@ void BM_Crba(benchmark::State& state, SetupFn setup_fn) {
   const Setup& s = setup_fn();
   Data data(s.model);
   wbe::core::MatX M = wbe::core::MatX::Zero(6 + s.model.nq(), 6 + s.model.nq());
-  auto call = [&] { return wbe::core::Crba(s.model, &data, s.q, M); };
-  if (!FirstCallOk(state, call)) {
-    return;
-  }
-  for (auto _ : state) {
-    Status status = call();
-    benchmark::DoNotOptimize(status);
-    benchmark::DoNotOptimize(M.data());
-    benchmark::ClobberMemory();
-  }
+  TimeCall(state, [&] { return wbe::core::Crba(s.model, &data, s.q, M); }, M.data());
 }
+
+using BenchmarkFn = void (*)(benchmark::State&, SetupFn);
+constexpr std::pair<std::string_view, BenchmarkFn> kBenchmarks[] = {
+    {"Rnea", BM_Rnea},
+    {"ForwardKinematics", BM_ForwardKinematics},
+    {"ForwardKinematicsPositions", BM_ForwardKinematicsPositions},
+    {"FrameJacobian", BM_FrameJacobian},
+    {"FkPositionsAndFrameJacobian", BM_FkPositionsAndFrameJacobian},
+    {"Crba", BM_Crba},
+};
 
 void RegisterAll() {
   struct Variant {
@@ -230,16 +213,9 @@ void RegisterAll() {
   };
   for (const Variant& v :
        {Variant{"NoSensors", &NoSensors}, Variant{"FourSensors", &FourSensors}}) {
-    const std::string suffix = std::string("/") + v.name;
-    benchmark::RegisterBenchmark(("Wbe/Rnea" + suffix).c_str(), BM_Rnea, v.fn);
-    benchmark::RegisterBenchmark(("Wbe/ForwardKinematics" + suffix).c_str(), BM_ForwardKinematics,
-                                 v.fn);
-    benchmark::RegisterBenchmark(("Wbe/ForwardKinematicsPositions" + suffix).c_str(),
-                                 BM_ForwardKinematicsPositions, v.fn);
-    benchmark::RegisterBenchmark(("Wbe/FrameJacobian" + suffix).c_str(), BM_FrameJacobian, v.fn);
-    benchmark::RegisterBenchmark(("Wbe/FkPositionsAndFrameJacobian" + suffix).c_str(),
-                                 BM_FkPositionsAndFrameJacobian, v.fn);
-    benchmark::RegisterBenchmark(("Wbe/Crba" + suffix).c_str(), BM_Crba, v.fn);
+    for (const auto& [name, fn] : kBenchmarks) {
+      benchmark::RegisterBenchmark(("Wbe/" + std::string(name) + "/" + v.name).c_str(), fn, v.fn);
+    }
   }
 }
 

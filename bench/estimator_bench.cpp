@@ -61,8 +61,24 @@ Sample MakeSample(const Model& model, const std::vector<std::string>& contact_fr
   return s;
 }
 
+/// The six iCub limbs (config/icub.yaml), for the per-limb view.
+std::vector<LimbSpec> IcubLimbs() {
+  return {{"left_arm",
+           {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow", "l_wrist_prosup",
+            "l_wrist_pitch", "l_wrist_yaw"}},
+          {"right_arm",
+           {"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "r_wrist_prosup",
+            "r_wrist_pitch", "r_wrist_yaw"}},
+          {"left_leg",
+           {"l_hip_pitch", "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll"}},
+          {"right_leg",
+           {"r_hip_pitch", "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll"}},
+          {"torso", {"torso_pitch", "torso_roll", "torso_yaw"}},
+          {"head", {"neck_pitch", "neck_roll", "neck_yaw"}}};
+}
+
 void RunEstimator(benchmark::State& state, bool six_sensors, const std::string& imu_frame,
-                  bool multi_contact) {
+                  bool multi_contact, bool limbs = false) {
   const Model& model = Icub(six_sensors);
   std::vector<std::string> frames = {"root_link", "l_hand", "r_hand", "l_sole", "r_sole"};
   if (six_sensors) {
@@ -84,6 +100,9 @@ void RunEstimator(benchmark::State& state, bool six_sensors, const std::string& 
   if (!imu_frame.empty()) {
     options.imu_frame = model.FrameIndexOf(imu_frame);
   }
+  if (limbs) {
+    options.limbs = IcubLimbs();
+  }
   Estimator estimator(model, options);
   EstimatorInput in = estimator.MakeInput();
   EstimatorOutput out = estimator.MakeOutput();
@@ -93,6 +112,10 @@ void RunEstimator(benchmark::State& state, bool six_sensors, const std::string& 
   in.ddq = s.ddq;
   in.imu = s.base;  // (for a non-base IMU frame this is just some reading)
   in.ft = s.readings;
+  if (estimator.Estimate(in, &out) != Status::kOk) {
+    state.SkipWithError("Estimate did not return kOk");
+    return;
+  }
   for (auto _ : state) {
     const Status status = estimator.Estimate(in, &out);
     benchmark::DoNotOptimize(status);
@@ -103,6 +126,9 @@ void RunEstimator(benchmark::State& state, bool six_sensors, const std::string& 
 
 void BM_Estimate_4Sensors_5Contacts(benchmark::State& state) {
   RunEstimator(state, false, "", false);
+}
+void BM_Estimate_4Sensors_5Contacts_SixLimbs(benchmark::State& state) {
+  RunEstimator(state, false, "", false, true);
 }
 void BM_Estimate_6Sensors_7Contacts(benchmark::State& state) {
   RunEstimator(state, true, "", false);
@@ -129,6 +155,7 @@ void BM_CoreRnea(benchmark::State& state) {
 
 BENCHMARK(BM_CoreRnea);
 BENCHMARK(BM_Estimate_4Sensors_5Contacts);
+BENCHMARK(BM_Estimate_4Sensors_5Contacts_SixLimbs);
 BENCHMARK(BM_Estimate_6Sensors_7Contacts);
 BENCHMARK(BM_Estimate_4Sensors_HeadImu);
 BENCHMARK(BM_Estimate_4Sensors_ForceAndDirectedForceOnLeftArm);

@@ -171,6 +171,17 @@ ReplaySetup Setup(const ReplayOptions& options) {
                       "] are: " + DescribeSubModels(model));
   }
   setup.estimator_options = MakeEstimatorOptions(config, model);
+  // The limbs the config names (the output format has no per-limb field, so this only keeps
+  // the estimator's setup the service's). Default (iCub) limbs are not validated for replay:
+  // they are passed only when the model has every one of their joints.
+  for (const LimbConfig& limb : config.limbs) {
+    const bool known = std::all_of(limb.joints.begin(), limb.joints.end(), [&](const auto& j) {
+      return model.FindJoint(j).has_value();
+    });
+    if (!limb.where.defaulted || known) {
+      setup.estimator_options.limbs.push_back({limb.name, limb.joints});
+    }
+  }
   // The replay format's `base` record is the motion of the base frame itself.
   if (!config.estimator.imu_frame.empty() && config.estimator.imu_frame != model.base_link()) {
     setup.notes.push_back(config.estimator.imu_frame_where.Describe() + ": imu_frame '" +

@@ -22,52 +22,43 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <Eigen/Dense>
 
 namespace wbe::core {
 
+namespace {
+
+/// The name of an enum value from a table indexed by the value ("?" outside it).
+template <typename Enum, std::size_t N>
+std::string_view EnumName(Enum value, const std::array<std::string_view, N>& names) {
+  const auto i = static_cast<std::size_t>(value);
+  return i < N ? names[i] : std::string_view("?");
+}
+
+}  // namespace
+
 std::string_view ToString(ContactKind kind) {
-  switch (kind) {
-    case ContactKind::kWrench:
-      return "wrench";
-    case ContactKind::kForce:
-      return "force";
-    case ContactKind::kForceDirection:
-      return "force_direction";
-  }
-  return "?";
+  static constexpr std::array<std::string_view, 3> kNames = {"wrench", "force",
+                                                             "force_direction"};
+  static_assert(static_cast<std::size_t>(ContactKind::kForceDirection) + 1 == kNames.size());
+  return EnumName(kind, kNames);
 }
 
 std::string_view ToString(SensorHealth health) {
-  switch (health) {
-    case SensorHealth::kOk:
-      return "ok";
-    case SensorHealth::kNonFinite:
-      return "non-finite";
-    case SensorHealth::kSaturated:
-      return "saturated";
-    case SensorHealth::kStale:
-      return "stale";
-    case SensorHealth::kBadSize:
-      return "bad size";
-  }
-  return "?";
+  static constexpr std::array<std::string_view, 5> kNames = {"ok", "non-finite", "saturated",
+                                                             "stale", "bad size"};
+  static_assert(static_cast<std::size_t>(SensorHealth::kBadSize) + 1 == kNames.size());
+  return EnumName(health, kNames);
 }
 
 std::string_view ToString(SubModelHealth health) {
-  switch (health) {
-    case SubModelHealth::kOk:
-      return "ok";
-    case SubModelHealth::kInvalidSensor:
-      return "invalid sensor";
-    case SubModelHealth::kSingular:
-      return "singular contact set";
-    case SubModelHealth::kRejected:
-      return "sample rejected";
-  }
-  return "?";
+  static constexpr std::array<std::string_view, 4> kNames = {
+      "ok", "invalid sensor", "singular contact set", "sample rejected"};
+  static_assert(static_cast<std::size_t>(SubModelHealth::kRejected) + 1 == kNames.size());
+  return EnumName(health, kNames);
 }
 
 namespace {
@@ -127,6 +118,31 @@ double LowpassGain(double cutoff_hz, double period) {
   return 1.0 - std::exp(-kTwoPi * cutoff_hz * period);
 }
 
+/// Setup: the whole-body balance of a calibration condition, decomposed: the matrix maps the
+/// contacts' unknowns (`unknowns` in all) to a wrench at the base origin, base coordinates,
+/// at the kinematics held by `data`.
+Eigen::CompleteOrthogonalDecomposition<MatX> WholeBodyBalance(const Model& model,
+                                                              const Data& data,
+                                                              std::span<const Contact> condition,
+                                                              int unknowns) {
+  MatX A = MatX::Zero(6, unknowns);
+  int col = 0;
+  for (const Contact& c : condition) {
+    const Mat6 X = FramePose(model, data, c.frame).ForceMatrix();
+    const int u = Unknowns(c.kind);
+    if (c.kind == ContactKind::kForceDirection) {
+      A.col(col) = X.leftCols<3>() * c.direction;
+    } else {
+      A.middleCols(col, u) = X.leftCols(u);
+    }
+    col += u;
+  }
+  Eigen::CompleteOrthogonalDecomposition<MatX> cod;
+  cod.setThreshold(kRankTolerance);
+  cod.compute(A);
+  return cod;
+}
+
 /// Why a contact set is refused, for messages.
 enum class PlanProblem {
   kNone,
@@ -138,6 +154,58 @@ enum class PlanProblem {
   kNoContact,
   kRankDeficient,
 };
+
+/// Setup: throws one EstimatorError listing every problem, one a line; nothing when empty.
+void ThrowIfAny(const std::vector<std::string>& problems) {
+  if (problems.empty()) {
+    return;
+  }
+  std::string all;
+  for (const std::string& p : problems) {
+    all += (all.empty() ? "" : "\n") + p;
+  }
+  throw EstimatorError(all);
+}
+
+/// Setup: the joints of each limb as model indices; every unknown joint, a joint in two
+/// limbs (or twice in one) and an empty or repeated limb name go to `problems`.
+std::vector<std::vector<JointIndex>> ResolveLimbs(const Model& model,
+                                                  const std::vector<LimbSpec>& limbs,
+                                                  const std::string& where,
+                                                  std::vector<std::string>* problems) {
+  std::vector<std::vector<JointIndex>> out(limbs.size());
+  std::vector<int> limb_of_joint(static_cast<std::size_t>(model.nq()), -1);
+  for (std::size_t l = 0; l < limbs.size(); ++l) {
+    const LimbSpec& limb = limbs[l];
+    const std::string label = "limb '" + limb.name + "'";
+    if (limb.name.empty()) {
+      problems->push_back(where + "limb #" + std::to_string(l) + " has an empty name");
+    }
+    for (std::size_t k = 0; k < l; ++k) {
+      if (!limb.name.empty() && limbs[k].name == limb.name) {
+        problems->push_back(where + label + " is given twice (limbs #" + std::to_string(k) +
+                            " and #" + std::to_string(l) + ")");
+      }
+    }
+    for (const std::string& name : limb.joints) {
+      const std::optional<JointIndex> j = model.FindJoint(name);
+      if (!j) {
+        problems->push_back(where + label + ": unknown joint '" + name +
+                            "': not a moving joint of " + model.source());
+        continue;
+      }
+      int& owner = limb_of_joint[static_cast<std::size_t>(*j)];
+      if (owner >= 0) {
+        problems->push_back(where + label + ": joint '" + name + "' is already in limb '" +
+                            limbs[static_cast<std::size_t>(owner)].name + "'");
+        continue;
+      }
+      owner = static_cast<int>(l);
+      out[l].push_back(*j);
+    }
+  }
+  return out;
+}
 
 struct PlanDiagnosis {
   PlanProblem problem = PlanProblem::kNone;
@@ -251,6 +319,9 @@ struct Estimator::Impl {
   std::vector<Vec6> wrench;             ///< per active contact, contact frame
   std::vector<Vec6> wrench_base;        ///< the same at the base origin, base coordinates
 
+  /// Per EstimatorOptions::limbs: the joints' model indices.
+  std::vector<std::vector<JointIndex>> limb_joints;
+
   // Filters.
   std::vector<Vec6> lp_state;
   std::vector<char> lp_started;
@@ -286,6 +357,10 @@ struct Estimator::Impl {
                           bool with_offset, Vec6* value) const;
   void Reject(const EstimatorInput& in, EstimatorOutput* out, bool ft_sizes_ok,
               const EstimatorOptions& options) const;
+  /// True when out->limbs is shaped like limb_joints (as MakeOutput makes it).
+  [[nodiscard]] bool LimbsSized(const EstimatorOutput& out) const;
+  /// Copies the whole-body torques, tau_e and validity into out->limbs.
+  void FillLimbs(EstimatorOutput* out) const;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -635,6 +710,37 @@ void Estimator::Impl::Reject(const EstimatorInput& in, EstimatorOutput* out, boo
   std::fill(out->submodel_valid.begin(), out->submodel_valid.end(), false);
   std::fill(out->submodel_health.begin(), out->submodel_health.end(), SubModelHealth::kRejected);
   std::fill(out->joint_valid.begin(), out->joint_valid.end(), false);
+  FillLimbs(out);
+}
+
+bool Estimator::Impl::LimbsSized(const EstimatorOutput& out) const {
+  if (out.limbs.size() != limb_joints.size()) {
+    return false;
+  }
+  for (std::size_t l = 0; l < limb_joints.size(); ++l) {
+    const LimbOutput& limb = out.limbs[l];
+    const auto n = static_cast<Eigen::Index>(limb_joints[l].size());
+    if (limb.joints.size() != limb_joints[l].size() || limb.joint_torques.size() != n ||
+        limb.external_joint_torques.size() != n ||
+        limb.joint_valid.size() != limb_joints[l].size()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void Estimator::Impl::FillLimbs(EstimatorOutput* out) const {
+  for (std::size_t l = 0; l < limb_joints.size(); ++l) {
+    LimbOutput& limb = out->limbs[l];
+    const std::vector<JointIndex>& joints = limb_joints[l];
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      const JointIndex j = joints[i];
+      const auto k = static_cast<Eigen::Index>(i);
+      limb.joint_torques[k] = out->joint_torques[j];
+      limb.external_joint_torques[k] = out->external_joint_torques[j];
+      limb.joint_valid[i] = out->joint_valid[j];
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -681,13 +787,8 @@ Estimator::Estimator(const Model& model, EstimatorOptions options)
     problems.push_back(where() + "imu_frame index " + std::to_string(options_.imu_frame) +
                        " is not a frame (0.." + std::to_string(nframes - 1) + ")");
   }
-  if (!problems.empty()) {
-    std::string all;
-    for (const std::string& p : problems) {
-      all += (all.empty() ? "" : "\n") + p;
-    }
-    throw EstimatorError(all);
-  }
+  m.limb_joints = ResolveLimbs(model, options_.limbs, where(), &problems);
+  ThrowIfAny(problems);
 
   // Sub-model plans.
   m.plans.resize(m.nsub);
@@ -798,13 +899,7 @@ Estimator::Estimator(const Model& model, EstimatorOptions options)
                            model.bodies()[model.submodels()[s].bodies.back()].name + "')");
       }
     }
-    if (!problems.empty()) {
-      std::string all;
-      for (const std::string& p : problems) {
-        all += (all.empty() ? "" : "\n") + p;
-      }
-      throw EstimatorError(all);
-    }
+    ThrowIfAny(problems);
   }
   PlanDiagnosis diag;
   if (m.Plan(contacts, &m.active, &diag) != Status::kOk) {
@@ -865,6 +960,17 @@ EstimatorOutput Estimator::MakeOutput() const {
   out.joint_valid.assign(m.nq, false);
   out.dq = VecX::Zero(m.nq);
   out.ddq = VecX::Zero(m.nq);
+  out.limbs.resize(m.limb_joints.size());
+  for (std::size_t l = 0; l < m.limb_joints.size(); ++l) {
+    LimbOutput& limb = out.limbs[l];
+    const std::vector<JointIndex>& joints = m.limb_joints[l];
+    const auto n = static_cast<Eigen::Index>(joints.size());
+    limb.name = options_.limbs[l].name;
+    limb.joints = joints;
+    limb.joint_torques = VecX::Zero(n);
+    limb.external_joint_torques = VecX::Zero(n);
+    limb.joint_valid.assign(joints.size(), false);
+  }
   return out;
 }
 
@@ -925,7 +1031,7 @@ Status Estimator::Estimate(const EstimatorInput& in, EstimatorOutput* out) {
       static_cast<int>(out->submodel_valid.size()) != m.nsub ||
       static_cast<int>(out->submodel_health.size()) != m.nsub ||
       static_cast<int>(out->joint_valid.size()) != nq || out->dq.size() != nq ||
-      out->ddq.size() != nq) {
+      out->ddq.size() != nq || !m.LimbsSized(*out)) {
     return Status::kBadSize;  // not made by MakeOutput: nothing written
   }
   out->t = in.t;
@@ -1151,6 +1257,7 @@ Status Estimator::Estimate(const EstimatorInput& in, EstimatorOutput* out) {
   }
   m.E[0].setZero();
   m.bad[0] = 0;
+  m.FillLimbs(out);
   return Status::kOk;
 }
 
@@ -1178,21 +1285,8 @@ void Estimator::BeginOffsetCalibration(std::span<const Contact> condition) {
     unknowns += Unknowns(c.kind);
   }
   // Whole-body rank at the reference configuration.
-  MatX A = MatX::Zero(6, unknowns);
-  int col = 0;
-  for (const Contact& c : cond) {
-    const Mat6 X = FramePose(*model_, m.ref_data, c.frame).ForceMatrix();
-    const int u = Unknowns(c.kind);
-    if (c.kind == ContactKind::kForceDirection) {
-      A.col(col) = X.leftCols<3>() * c.direction;
-    } else {
-      A.middleCols(col, u) = X.leftCols(u);
-    }
-    col += u;
-  }
-  Eigen::CompleteOrthogonalDecomposition<MatX> cod;
-  cod.setThreshold(kRankTolerance);
-  cod.compute(A);
+  const Eigen::CompleteOrthogonalDecomposition<MatX> cod =
+      WholeBodyBalance(*model_, m.ref_data, cond, unknowns);
   const auto rank = static_cast<int>(cod.rank());
   if (rank < std::min(unknowns, 6)) {
     std::string labels;
@@ -1240,27 +1334,14 @@ Status Estimator::AddCalibrationSample(const EstimatorInput& in) {
   for (const Contact& c : m.calib_condition) {
     unknowns += Unknowns(c.kind);
   }
-  MatX A = MatX::Zero(6, unknowns);
-  int col = 0;
-  for (const Contact& c : m.calib_condition) {
-    const Mat6 X = FramePose(model, d, c.frame).ForceMatrix();
-    const int u = Unknowns(c.kind);
-    if (c.kind == ContactKind::kForceDirection) {
-      A.col(col) = X.leftCols<3>() * c.direction;
-    } else {
-      A.middleCols(col, u) = X.leftCols(u);
-    }
-    col += u;
-  }
-  Eigen::CompleteOrthogonalDecomposition<MatX> cod;
-  cod.setThreshold(kRankTolerance);
-  cod.compute(A);
+  const Eigen::CompleteOrthogonalDecomposition<MatX> cod =
+      WholeBodyBalance(model, d, m.calib_condition, unknowns);
   if (cod.rank() < std::min(unknowns, 6)) {
     return Status::kIllPosed;
   }
   const VecX x = cod.solve(VecX(d.base_wrench));
   std::vector<ExternalWrench> external;
-  col = 0;
+  int col = 0;
   for (const Contact& c : m.calib_condition) {
     ExternalWrench e;
     e.frame = c.frame;

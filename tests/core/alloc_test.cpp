@@ -1,7 +1,7 @@
-/// The cycle functions never touch the heap. This binary replaces the global operator new and
-/// delete (every std:: container), and tests/core/CMakeLists.txt wraps the malloc family at link
-/// time (Eigen's dynamic matrices call malloc directly), with counters that only count while a
-/// thread-local flag is armed. Each test arms the counter around the calls, then asserts zero.
+/// The cycle functions never touch the heap. The shared counter (tests/common/heap_counter.hpp)
+/// replaces the global operator new and delete (every std:: container) and wraps the malloc
+/// family at link time (Eigen's dynamic matrices call malloc directly); it counts only while
+/// armed, on the arming thread. Each test arms it around the calls, then asserts zero.
 
 #include <gtest/gtest.h>
 
@@ -11,195 +11,14 @@
 #include <new>
 #include <vector>
 
+#include "common/heap_counter.hpp"
 #include "test_util.hpp"
 #include "wbe/core/dynamics.hpp"
-
-#ifdef WBE_TEST_WRAP_MALLOC
-extern "C" {
-void* __real_malloc(size_t size);
-void* __real_calloc(size_t count, size_t size);
-void* __real_realloc(void* ptr, size_t size);
-void __real_free(void* ptr);
-void* __real_aligned_alloc(size_t alignment, size_t size);
-int __real_posix_memalign(void** out, size_t alignment, size_t size);
-void* __real_memalign(size_t alignment, size_t size);
-}
-#endif
-
-namespace {
-
-thread_local int t_armed = 0;
-thread_local long t_allocations = 0;
-thread_local long t_frees = 0;
-
-void CountAllocation() {
-  if (t_armed != 0) {
-    ++t_allocations;
-  }
-}
-void CountFree(const void* p) {
-  if (t_armed != 0 && p != nullptr) {
-    ++t_frees;
-  }
-}
-
-void* RawMalloc(size_t size) {
-#ifdef WBE_TEST_WRAP_MALLOC
-  return __real_malloc(size);
-#else
-  return std::malloc(size);
-#endif
-}
-void* RawAligned(size_t alignment, size_t size) {
-  void* p = nullptr;
-  const size_t a = alignment < sizeof(void*) ? sizeof(void*) : alignment;
-#ifdef WBE_TEST_WRAP_MALLOC
-  return __real_posix_memalign(&p, a, size) == 0 ? p : nullptr;
-#else
-  return posix_memalign(&p, a, size) == 0 ? p : nullptr;
-#endif
-}
-void RawFree(void* p) {
-#ifdef WBE_TEST_WRAP_MALLOC
-  __real_free(p);
-#else
-  std::free(p);
-#endif
-}
-
-void* CountedNew(size_t size) {
-  CountAllocation();
-  void* p = RawMalloc(size == 0 ? 1 : size);
-  if (p == nullptr) {
-    throw std::bad_alloc();
-  }
-  return p;
-}
-void* CountedNewAligned(size_t size, std::align_val_t alignment) {
-  CountAllocation();
-  void* p = RawAligned(static_cast<size_t>(alignment), size == 0 ? 1 : size);
-  if (p == nullptr) {
-    throw std::bad_alloc();
-  }
-  return p;
-}
-void CountedDelete(void* p) noexcept {
-  CountFree(p);
-  RawFree(p);
-}
-
-}  // namespace
-
-#ifdef WBE_TEST_WRAP_MALLOC
-extern "C" {
-void* __wrap_malloc(size_t size) {
-  CountAllocation();
-  return __real_malloc(size);
-}
-void* __wrap_calloc(size_t count, size_t size) {
-  CountAllocation();
-  return __real_calloc(count, size);
-}
-void* __wrap_realloc(void* ptr, size_t size) {
-  CountAllocation();
-  return __real_realloc(ptr, size);
-}
-void __wrap_free(void* ptr) {
-  CountFree(ptr);
-  __real_free(ptr);
-}
-void* __wrap_aligned_alloc(size_t alignment, size_t size) {
-  CountAllocation();
-  return __real_aligned_alloc(alignment, size);
-}
-int __wrap_posix_memalign(void** out, size_t alignment, size_t size) {
-  CountAllocation();
-  return __real_posix_memalign(out, alignment, size);
-}
-void* __wrap_memalign(size_t alignment, size_t size) {
-  CountAllocation();
-  return __real_memalign(alignment, size);
-}
-}
-#endif
-
-void* operator new(size_t size) { return CountedNew(size); }
-void* operator new[](size_t size) { return CountedNew(size); }
-void* operator new(size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return CountedNew(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return CountedNew(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new(size_t size, std::align_val_t alignment) {
-  return CountedNewAligned(size, alignment);
-}
-void* operator new[](size_t size, std::align_val_t alignment) {
-  return CountedNewAligned(size, alignment);
-}
-void* operator new(size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
-  try {
-    return CountedNewAligned(size, alignment);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
-  try {
-    return CountedNewAligned(size, alignment);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept { CountedDelete(p); }
-void operator delete[](void* p) noexcept { CountedDelete(p); }
-void operator delete(void* p, size_t) noexcept { CountedDelete(p); }
-void operator delete[](void* p, size_t) noexcept { CountedDelete(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { CountedDelete(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { CountedDelete(p); }
-void operator delete(void* p, std::align_val_t) noexcept { CountedDelete(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { CountedDelete(p); }
-void operator delete(void* p, size_t, std::align_val_t) noexcept { CountedDelete(p); }
-void operator delete[](void* p, size_t, std::align_val_t) noexcept { CountedDelete(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept {
-  CountedDelete(p);
-}
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept {
-  CountedDelete(p);
-}
 
 namespace wbe::core {
 namespace {
 
-/// Counts heap traffic on this thread between Arm() and Disarm().
-class HeapCounter {
- public:
-  void Arm() {
-    t_allocations = 0;
-    t_frees = 0;
-    t_armed = 1;
-  }
-  void Disarm() {
-    t_armed = 0;
-    allocations_ = t_allocations;
-    frees_ = t_frees;
-  }
-  ~HeapCounter() { t_armed = 0; }
-  long allocations() const { return allocations_; }
-  long frees() const { return frees_; }
-
- private:
-  long allocations_ = 0;
-  long frees_ = 0;
-};
+using wbe::test::HeapCounter;
 
 TEST(HeapCounter, SeesNewDeleteAndEigen) {
   HeapCounter counter;
@@ -218,6 +37,7 @@ TEST(HeapCounter, SeesNewDeleteAndEigen) {
   EXPECT_EQ(counter.frees(), 2);
 
 #ifdef WBE_TEST_WRAP_MALLOC
+  static_assert(wbe::test::kCountsMalloc);
   // Called through volatile pointers: an optimising build may otherwise elide the pair.
   void* (*volatile do_malloc)(std::size_t) = std::malloc;
   void (*volatile do_free)(void*) = std::free;

@@ -1,117 +1,19 @@
-// The per-sample path (Estimate, SetContacts) never allocates. Every global operator new is
-// replaced and counted while armed; with WBE_TEST_WRAP_MALLOC the malloc family is wrapped at
-// link time too (Eigen allocates with malloc), see CMakeLists.txt.
+// The per-sample path (Estimate, SetContacts) never allocates, with or without the per-limb
+// view. The shared counter (tests/common/heap_counter.hpp) replaces every global operator new
+// and, with WBE_TEST_WRAP_MALLOC, wraps the malloc family (Eigen allocates with malloc).
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <random>
 
+#include "common/heap_counter.hpp"
 #include "estimator_test_util.hpp"
-
-namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_allocations{0};
-
-void Count() {
-  if (g_armed.load(std::memory_order_relaxed)) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-  }
-}
-
-void* Allocate(std::size_t n) {
-  Count();
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) {
-    throw std::bad_alloc();
-  }
-  return p;
-}
-
-void* AllocateAligned(std::size_t n, std::align_val_t align) {
-  Count();
-  const auto a = static_cast<std::size_t>(align);
-  void* p = std::aligned_alloc(a, (n + a - 1) / a * a);
-  if (p == nullptr) {
-    throw std::bad_alloc();
-  }
-  return p;
-}
-
-/// Counts allocations made by `f`.
-template <typename F>
-long Allocations(F&& f) {
-  g_allocations = 0;
-  g_armed = true;
-  f();
-  g_armed = false;
-  return g_allocations.load();
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return Allocate(n); }
-void* operator new[](std::size_t n) { return Allocate(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  Count();
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  Count();
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new(std::size_t n, std::align_val_t a) { return AllocateAligned(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return AllocateAligned(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-
-#if defined(WBE_TEST_WRAP_MALLOC)
-extern "C" {
-void* __real_malloc(std::size_t);
-void* __real_calloc(std::size_t, std::size_t);
-void* __real_realloc(void*, std::size_t);
-void __real_free(void*);
-void* __real_aligned_alloc(std::size_t, std::size_t);
-int __real_posix_memalign(void**, std::size_t, std::size_t);
-void* __real_memalign(std::size_t, std::size_t);
-void* __wrap_malloc(std::size_t n) {
-  Count();
-  return __real_malloc(n);
-}
-void* __wrap_calloc(std::size_t n, std::size_t s) {
-  Count();
-  return __real_calloc(n, s);
-}
-void* __wrap_realloc(void* p, std::size_t n) {
-  Count();
-  return __real_realloc(p, n);
-}
-void __wrap_free(void* p) { __real_free(p); }
-void* __wrap_aligned_alloc(std::size_t a, std::size_t n) {
-  Count();
-  return __real_aligned_alloc(a, n);
-}
-int __wrap_posix_memalign(void** p, std::size_t a, std::size_t n) {
-  Count();
-  return __real_posix_memalign(p, a, n);
-}
-void* __wrap_memalign(std::size_t a, std::size_t n) {
-  Count();
-  return __real_memalign(a, n);
-}
-}
-#endif
 
 namespace wbe::core::test {
 namespace {
+
+using ::wbe::test::Allocations;
 
 TEST(EstimatorAllocations, CounterSeesAllocations) {
   // The counter works: a vector and an Eigen dynamic vector are both seen.
@@ -121,6 +23,7 @@ TEST(EstimatorAllocations, CounterSeesAllocations) {
             }),
             0);
 #if defined(WBE_TEST_WRAP_MALLOC)
+  static_assert(::wbe::test::kCountsMalloc);
   EXPECT_GT(Allocations([] {
               VecX v = VecX::Zero(64);
               (void)v;
@@ -160,6 +63,13 @@ TEST(EstimatorAllocations, EstimateAndSetContactsNeverAllocate) {
       p.lowpass_cutoff_hz = 30.0;
     }
     modes.push_back({"derivative estimate, head IMU, full preprocessing", o});
+  }
+  {
+    // The per-limb view: two limbs, one crossing sub-models (arm and torso joints).
+    EstimatorOptions o = OptionsWithFrames(kFiveContacts);
+    o.limbs = {{"left_arm", {"l_shoulder_pitch", "l_elbow", "l_wrist_yaw"}},
+               {"mixed", {"torso_yaw", "r_knee", "neck_roll"}}};
+    modes.push_back({"per-limb view", o});
   }
   for (Mode& mode : modes) {
     SCOPED_TRACE(mode.name);
@@ -207,6 +117,13 @@ TEST(EstimatorAllocations, EstimateAndSetContactsNeverAllocate) {
     if (mode.options.derivatives == DerivativeSource::kInput) {
       ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
       EXPECT_LT(MaxAbs(out.joint_torques - truth.tau), 1e-9);
+    }
+    ASSERT_EQ(out.limbs.size(), mode.options.limbs.size());
+    for (const LimbOutput& limb : out.limbs) {
+      for (std::size_t i = 0; i < limb.joints.size(); ++i) {
+        EXPECT_EQ(limb.joint_torques[static_cast<Eigen::Index>(i)],
+                  out.joint_torques[limb.joints[i]]);
+      }
     }
   }
 }

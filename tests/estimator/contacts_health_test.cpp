@@ -15,15 +15,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string ConstructionError(const Model& model, const EstimatorOptions& options) {
-  try {
-    Estimator estimator(model, options);
-  } catch (const EstimatorError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 std::string LeftArmName(const Model& model) {
   return model.submodels()[model.SubModelOfFrame(model.FrameIndexOf("l_hand"))].name;
 }

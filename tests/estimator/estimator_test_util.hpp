@@ -189,6 +189,16 @@ inline void FillInput(const State& s, const std::vector<Vec6>& readings, Estimat
   in->ft = readings;
 }
 
+/// The EstimatorError message the constructor throws for `options`, "" when it accepts them.
+inline std::string ConstructionError(const Model& model, const EstimatorOptions& options) {
+  try {
+    Estimator estimator(model, options);
+  } catch (const EstimatorError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 inline double MaxAbs(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
 
 /// Index of the contact on `frame` in the estimator's contact list.

@@ -39,23 +39,42 @@ void ExpectMatchesTruth(const Model& model, const Truth& truth, const EstimatorO
   }
 }
 
+/// Estimates `trials` seeded random samples with ground truth for `contacts` (the ones
+/// `options` sets up) and checks each against it; `extra(truth, out)` adds a test's own checks.
+template <typename Extra>
+void ExpectRoundTrips(const Model& model, const EstimatorOptions& options,
+                      const std::vector<Contact>& contacts, unsigned seed, int trials,
+                      Extra&& extra) {
+  Estimator estimator(model, options);
+  EstimatorInput in = estimator.MakeInput();
+  EstimatorOutput out = estimator.MakeOutput();
+  std::mt19937 rng(seed);
+  for (int trial = 0; trial < trials; ++trial) {
+    const State state = RandomState(model, rng);
+    const Truth truth = MakeTruth(model, state, contacts, rng);
+    FillInput(state, truth.readings, &in);
+    ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
+    ExpectMatchesTruth(model, truth, out, "trial " + std::to_string(trial));
+    extra(truth, out);
+  }
+}
+
+void ExpectRoundTrips(const Model& model, const std::vector<std::string>& frames, unsigned seed,
+                      int trials) {
+  ExpectRoundTrips(model, OptionsWithFrames(frames), WrenchContacts(model, frames), seed, trials,
+                   [](const Truth&, const EstimatorOutput&) {});
+}
+
 TEST(EstimatorRoundTrip, FourSensorsFiveContacts) {
   const Model& model = Icub(4);
   ASSERT_EQ(model.sensors().size(), 4u);
   ASSERT_EQ(model.submodels().size(), 5u);
-  Estimator estimator(model, OptionsWithFrames(kFiveContacts));
-  EstimatorInput in = estimator.MakeInput();
-  EstimatorOutput out = estimator.MakeOutput();
-  std::mt19937 rng(11);
-  for (int trial = 0; trial < 20; ++trial) {
-    const State state = RandomState(model, rng);
-    const Truth truth = MakeTruth(model, state, WrenchContacts(model, kFiveContacts), rng);
-    FillInput(state, truth.readings, &in);
-    ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
-    ExpectMatchesTruth(model, truth, out, "trial " + std::to_string(trial));
-    // The estimator reports the base motion it used: here the input itself.
-    EXPECT_EQ(out.base.proper_acceleration, state.base.proper_acceleration);
-  }
+  ExpectRoundTrips(model, OptionsWithFrames(kFiveContacts), WrenchContacts(model, kFiveContacts),
+                   11, 20, [](const Truth& truth, const EstimatorOutput& out) {
+                     // The estimator reports the base motion it used: here the input itself.
+                     EXPECT_EQ(out.base.proper_acceleration,
+                               truth.state.base.proper_acceleration);
+                   });
 }
 
 TEST(EstimatorRoundTrip, SixSensorsSevenContacts) {
@@ -65,36 +84,18 @@ TEST(EstimatorRoundTrip, SixSensorsSevenContacts) {
   // The lower-leg pieces between the thigh and the foot sensors get their own contact.
   EXPECT_NE(model.SubModelOfFrame(model.FrameIndexOf("l_lower_leg")),
             model.SubModelOfFrame(model.FrameIndexOf("l_sole")));
-  Estimator estimator(model, OptionsWithFrames(kSevenContacts));
-  EstimatorInput in = estimator.MakeInput();
-  EstimatorOutput out = estimator.MakeOutput();
-  std::mt19937 rng(12);
-  for (int trial = 0; trial < 20; ++trial) {
-    const State state = RandomState(model, rng);
-    const Truth truth = MakeTruth(model, state, WrenchContacts(model, kSevenContacts), rng);
-    FillInput(state, truth.readings, &in);
-    ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
-    ExpectMatchesTruth(model, truth, out, "trial " + std::to_string(trial));
-  }
+  ExpectRoundTrips(model, kSevenContacts, 12, 20);
 }
 
 TEST(EstimatorRoundTrip, ContactsAwayFromTheBaseLinkInTheTorso) {
   // The base piece's contact need not be the base link: a chest wrench carries the robot.
   const Model& model = Icub(4);
   const std::vector<std::string> frames = {"chest", "l_hand", "r_hand", "l_sole", "r_sole"};
-  Estimator estimator(model, OptionsWithFrames(frames));
-  EstimatorInput in = estimator.MakeInput();
-  EstimatorOutput out = estimator.MakeOutput();
-  std::mt19937 rng(13);
-  for (int trial = 0; trial < 5; ++trial) {
-    const State state = RandomState(model, rng);
-    const Truth truth = MakeTruth(model, state, WrenchContacts(model, frames), rng);
-    FillInput(state, truth.readings, &in);
-    ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
-    ExpectMatchesTruth(model, truth, out, "chest trial " + std::to_string(trial));
-    // The chest is above the torso joints: their tau_e is not zero.
-    EXPECT_GT(MaxAbs(out.external_joint_torques), 1e-3);
-  }
+  ExpectRoundTrips(model, OptionsWithFrames(frames), WrenchContacts(model, frames), 13, 5,
+                   [](const Truth&, const EstimatorOutput& out) {
+                     // The chest is above the torso joints: their tau_e is not zero.
+                     EXPECT_GT(MaxAbs(out.external_joint_torques), 1e-3);
+                   });
 }
 
 TEST(EstimatorInvariant, TorquesPlusExternalTorquesEqualInverseDynamicsForAnyReadings) {
@@ -258,19 +259,10 @@ TEST(EstimatorMultiContact, ForceAndForceOfKnownDirectionOnTheLeftArm) {
   contacts.push_back({forearm, ContactKind::kForceDirection, Vec3(0.3, -0.5, 0.8).normalized()});
   EstimatorOptions options;
   options.contacts = contacts;
-  Estimator estimator(model, options);
-  EstimatorInput in = estimator.MakeInput();
-  EstimatorOutput out = estimator.MakeOutput();
-  std::mt19937 rng(41);
-  for (int trial = 0; trial < 10; ++trial) {
-    const State state = RandomState(model, rng);
-    const Truth truth = MakeTruth(model, state, contacts, rng);
-    FillInput(state, truth.readings, &in);
-    ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
-    ExpectMatchesTruth(model, truth, out, "trial " + std::to_string(trial));
+  ExpectRoundTrips(model, options, contacts, 41, 10, [&](const Truth&, const EstimatorOutput& out) {
     // A pure force has no moment about its frame's origin.
     EXPECT_EQ(out.contact_wrenches[ContactIndex(out.contacts, hand)].tail<3>(), Vec3::Zero());
-  }
+  });
 }
 
 TEST(EstimatorMultiContact, ThreeForcesOfKnownDirectionAndAForce) {
@@ -285,17 +277,8 @@ TEST(EstimatorMultiContact, ThreeForcesOfKnownDirectionAndAForce) {
                       Vec3(0.2, 0.9, -0.4).normalized()});
   EstimatorOptions options;
   options.contacts = contacts;
-  Estimator good(model, options);  // generic geometry: accepted
-  EstimatorInput in = good.MakeInput();
-  EstimatorOutput out = good.MakeOutput();
-  std::mt19937 rng(42);
-  for (int trial = 0; trial < 5; ++trial) {
-    const State state = RandomState(model, rng);
-    const Truth truth = MakeTruth(model, state, contacts, rng);
-    FillInput(state, truth.readings, &in);
-    ASSERT_EQ(good.Estimate(in, &out), Status::kOk);
-    ExpectMatchesTruth(model, truth, out, "trial " + std::to_string(trial));
-  }
+  // Generic geometry: accepted, and exact.
+  ExpectRoundTrips(model, options, contacts, 42, 5, [](const Truth&, const EstimatorOutput&) {});
 }
 
 TEST(EstimatorContacts, SetContactsSwitchesBetweenSamplesAndOverridesApplyOnce) {

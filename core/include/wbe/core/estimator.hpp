@@ -9,6 +9,10 @@
 /// contacts (eq. 7-8) by a rank-checked least squares. tau_e = sum_c J_c^T F_c (eq. 9) and
 /// joint torques follow from RNEA with the estimated contact wrenches applied.
 ///
+/// Per-limb view: EstimatorOptions::limbs names groups of joints (iCub: left_arm, right_arm,
+/// left_leg, right_leg, torso, head); every sample also fills, per group, its joints' torques
+/// and tau_e (EstimatorOutput::limbs, preallocated by MakeOutput).
+///
 /// Setup: Estimator's constructor and SetContactFrames (by name) may throw EstimatorError.
 /// Cycle:  Estimate(), SetContacts(span<const Contact>) never allocate, throw or lock.
 /// The method, the sign and frame conventions, the filters and the health rules are in
@@ -58,6 +62,12 @@ enum class DerivativeSource {
   kEstimate,  ///< from encoder positions by a causal filter (see docs/estimator.md)
 };
 
+/// A named group of joints (a limb), for the per-limb view of the output.
+struct LimbSpec {
+  std::string name;                 ///< e.g. "left_arm"; unique, not empty
+  std::vector<std::string> joints;  ///< moving-joint names, in the order they are reported
+};
+
 struct EstimatorOptions {
   /// Contacts; empty means the default: one full wrench per sub-model at the frame named in
   /// `default_contact_frames` that lies in it.
@@ -74,6 +84,10 @@ struct EstimatorOptions {
   double sample_period = 0.001;        ///< [s], for filters
   /// A sensor whose timestamp is older than this (relative to EstimatorInput::t) is stale.
   double stale_after = 0.005;  ///< [s]
+  /// Joint groups reported in EstimatorOutput::limbs, in this order. Empty: no per-limb view.
+  /// A joint may belong to at most one limb; an unknown joint, a repeated joint or a repeated
+  /// or empty limb name is a setup error naming the limb and the joint.
+  std::vector<LimbSpec> limbs;
 };
 
 /// One sample, sized from the model by MakeInput (setup).
@@ -107,6 +121,16 @@ enum class SubModelHealth {
 };
 std::string_view ToString(SubModelHealth health);
 
+/// One limb's slice of a sample's results: entry i is joint `joints[i]` of the whole-body
+/// vectors (the same values, copied), sized by MakeOutput.
+struct LimbOutput {
+  std::string name;                ///< LimbSpec::name
+  std::vector<JointIndex> joints;  ///< the limb's joints, model indices, LimbSpec order
+  VecX joint_torques;              ///< [N m]
+  VecX external_joint_torques;     ///< tau_e [N m]
+  std::vector<bool> joint_valid;   ///< as EstimatorOutput::joint_valid
+};
+
 /// Results of one sample, sized from the model and the contacts by MakeOutput (setup).
 struct EstimatorOutput {
   double t = 0.0;
@@ -123,6 +147,8 @@ struct EstimatorOutput {
   /// The base motion used (EstimatorInput::imu moved to the base link), base coordinates.
   BaseMotion base;
   VecX dq, ddq;  ///< nq: the joint velocities and accelerations used (input or estimated)
+  /// Per EstimatorOptions::limbs, same order; zeros and invalid when the sample is rejected.
+  std::vector<LimbOutput> limbs;
 };
 
 class EstimatorError : public std::runtime_error {
