@@ -79,3 +79,4 @@ endif()
 # The estimator benchmark (owned with core/src/estimator.cpp).
 include(${CMAKE_CURRENT_SOURCE_DIR}/estimator.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/sim.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/control.cmake)

@@ -5,7 +5,8 @@ add_library(wbe_core
   src/model.cpp
   src/dynamics.cpp
   src/resolver.cpp
-  src/estimator.cpp)
+  src/estimator.cpp
+  src/control.cpp)
 add_library(wbe::core ALIAS wbe_core)
 target_include_directories(wbe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

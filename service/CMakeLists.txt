@@ -10,6 +10,9 @@ add_library(wbe_service
   replay_input.cpp
   replay_output.cpp
   sim_command.cpp
+  experiment.cpp
+  experiment_analysis.cpp
+  experiment_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
 add_library(wbe::service ALIAS wbe_service)
 target_include_directories(wbe_service PUBLIC
@@ -29,3 +32,7 @@ add_custom_command(
 
 add_executable(wbe main.cpp)
 target_link_libraries(wbe PRIVATE wbe::service wbe::warnings)
+# wbe experiment: finds config/actuators.yaml and scripts/plot_experiment.py in the source tree
+# when the working directory does not hold them.
+set_source_files_properties(experiment.cpp PROPERTIES
+  COMPILE_DEFINITIONS WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -26,6 +26,9 @@ void AddReplayCommand(CLI::App& app);
 /// docs/sim.md).
 void AddSimCommand(CLI::App& app);
 
+/// `wbe experiment`: the paper's experiments on the simulated iCub (experiment_command.cpp,
+/// docs/experiments.md).
+void AddExperimentCommand(CLI::App& app);
 // Registration point: declare further subcommands here, one per file, and call them from
 // service/main.cpp.
 

@@ -1,0 +1,41 @@
+/// `wbe experiment NAME --out DIR`: registers the subcommand (the work is in experiment.cpp).
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+
+#include "service/commands.hpp"
+#include "service/experiment.hpp"
+
+namespace wbe::service {
+
+void AddExperimentCommand(CLI::App& app) {
+  auto options = std::make_shared<ExperimentOptions>();
+  std::string names;
+  for (const std::string& n : ExperimentNames()) {
+    names += (names.empty() ? "" : ", ") + n;
+  }
+  CLI::App* cmd = app.add_subcommand(
+      "experiment", "Run one of the paper's experiments on the simulated iCub (" + names +
+                        "); writes CSV, PNG and summary.json");
+  cmd->add_option("name", options->name, "Experiment: " + names)
+      ->required()
+      ->check(CLI::IsMember(ExperimentNames()));
+  cmd->add_option("--out", options->out, "Output directory (created)")->required();
+  cmd->add_flag("--quick", options->quick, "Short runs (one seed, fewer pushes, k_d = 0.3 only)");
+  cmd->add_flag("!--no-plot", options->plot, "Write CSV and summary.json only");
+  cmd->add_option("--actuators", options->actuators,
+                  "Actuator YAML (default config/actuators.yaml)");
+  cmd->add_option("--seeds", options->seeds, "identify_elbow: noise seeds 1..N")
+      ->check(CLI::Range(1, 20));
+  cmd->add_option("--kd", options->stiffness, "stiffness: the k_d values [N m/rad]")
+      ->check(CLI::Range(0.01, 5.0));
+  cmd->add_option("--python", options->python, "Python interpreter with matplotlib for plots");
+  cmd->callback([options] {
+    const auto summary = RunExperiment(*options);
+    std::cout << "wbe experiment " << options->name << ": wrote " << options->out.string()
+              << "/summary.json\n";
+  });
+}
+
+}  // namespace wbe::service
