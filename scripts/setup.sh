@@ -7,6 +7,7 @@
 #      run as root, or as a user who can sudo.
 #   2. The official iCub robot models, icub-models==3.2.0 from PyPI, into the project-local
 #      prefix .deps/icub-models (pip --target: the system Python is not touched).
+#   3. The Python DDS client package, cyclonedds==11.0.1 from PyPI, into .deps/python.
 #
 # Environment: WBE_SKIP_APT=1 skips step 1; PYTHON selects the interpreter for step 2.
 # See docs/setup.md.
@@ -23,7 +24,7 @@ readonly APT_PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-  python3 python3-pip python3-venv python3-matplotlib
+  python3 python3-pip python3-venv python3-matplotlib python3-yaml
 )
 
 log() { printf 'setup: %s\n' "$*"; }
@@ -124,6 +125,46 @@ install_icub_models() {
   log "icub-models ${ICUB_MODELS_VERSION}: installed, robots in ${ICUB_DIR}/share/iCub/robots"
 }
 
+# --- 3. The Python DDS client (docs/examples, tests/dds) from PyPI ---------------------------
+# cyclonedds==11.0.1 (its wheel carries its own Cyclone library, which interoperates with
+# Debian's 0.10.2) into .deps/python; tests/dds puts that on PYTHONPATH.
+readonly CYCLONEDDS_PY_VERSION="11.0.1"
+readonly PYDDS_DIR="${DEPS_DIR}/python"
+
+cyclonedds_py_present() {
+  [[ -d "${PYDDS_DIR}/cyclonedds-${CYCLONEDDS_PY_VERSION}.dist-info" &&
+    -f "${PYDDS_DIR}/cyclonedds/__init__.py" ]]
+}
+
+install_cyclonedds_py() {
+  if cyclonedds_py_present; then
+    log "cyclonedds ${CYCLONEDDS_PY_VERSION} (Python): present in ${PYDDS_DIR}"
+    return
+  fi
+  local python="${PYTHON:-python3}"
+  command -v "${python}" >/dev/null || die "${python} not found (python3 is installed in step 1)"
+  log "cyclonedds ${CYCLONEDDS_PY_VERSION} (Python): installing into ${PYDDS_DIR}"
+  mkdir -p "${DEPS_DIR}"
+  local scratch="${PYDDS_DIR}.partial"
+  rm -rf "${scratch}"
+  # --no-deps: the example and the tests need only the package itself (its one dependency,
+  # rich-click, serves the package's own command-line tool).
+  PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INPUT=1 "${python}" -m pip install \
+    --quiet --no-cache-dir --no-compile --no-deps --root-user-action=ignore \
+    --only-binary=:all: --target "${scratch}" "cyclonedds==${CYCLONEDDS_PY_VERSION}" ||
+    die "pip could not install cyclonedds==${CYCLONEDDS_PY_VERSION} (network? PyPI?)"
+  PYTHONPATH="${scratch}" "${python}" -c "import cyclonedds.domain" ||
+    die "cyclonedds ${CYCLONEDDS_PY_VERSION} installed into ${scratch} but does not import"
+  rm -rf "${PYDDS_DIR}"
+  mv "${scratch}" "${PYDDS_DIR}"
+  if ((EUID == 0)) && [[ -n "${SUDO_UID:-}" && -n "${SUDO_GID:-}" ]]; then
+    chown -R "${SUDO_UID}:${SUDO_GID}" "${DEPS_DIR}"
+  fi
+  cyclonedds_py_present || die "cyclonedds ${CYCLONEDDS_PY_VERSION}: not found in ${PYDDS_DIR} after install"
+  log "cyclonedds ${CYCLONEDDS_PY_VERSION} (Python): installed in ${PYDDS_DIR}"
+}
+
 install_apt_packages
 install_icub_models
+install_cyclonedds_py
 log "done"

@@ -32,6 +32,18 @@ add_custom_command(
 
 add_executable(wbe main.cpp)
 target_link_libraries(wbe PRIVATE wbe::service wbe::warnings)
+
+# The DDS service (docs/dds.md): the C++ layer over Cyclone's C API, conversions, `wbe serve`,
+# `wbe echo` and `wbe sim --dds`.
+target_sources(wbe_service PRIVATE
+  dds/dds.cpp
+  dds/messages.cpp
+  dds/serve.cpp
+  serve_command.cpp
+  echo_command.cpp
+  sim_dds.cpp)
+target_link_libraries(wbe_service PUBLIC wbe::idl)
+
 # wbe experiment: finds config/actuators.yaml and scripts/plot_experiment.py in the source tree
 # when the working directory does not hold them.
 set_source_files_properties(experiment.cpp PROPERTIES

@@ -29,6 +29,13 @@ void AddSimCommand(CLI::App& app);
 /// `wbe experiment`: the paper's experiments on the simulated iCub (experiment_command.cpp,
 /// docs/experiments.md).
 void AddExperimentCommand(CLI::App& app);
+
+/// `wbe serve`: the estimation service on DDS (serve_command.cpp, docs/dds.md).
+void AddServeCommand(CLI::App& app);
+
+/// `wbe echo TOPIC`: prints a wbe topic in readable form (echo_command.cpp, docs/dds.md).
+void AddEchoCommand(CLI::App& app);
+
 // Registration point: declare further subcommands here, one per file, and call them from
 // service/main.cpp.
 

@@ -428,7 +428,8 @@ FtConfig ReadFtSensor(const Reader& reader, const std::string& sensor, const YAM
 void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& path,
              DdsConfig* dds) {
   reader.ForEachKey(
-      node, path, {"domain_id", "topic_prefix", "qos"},
+      node, path,
+      {"domain_id", "topic_prefix", "input_prefix", "stale_periods", "status_rate_hz", "qos"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "domain_id") {
           // Cyclone DDS accepts domain ids 0..232 (the RTPS port mapping's limit).
@@ -438,17 +439,28 @@ void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& pa
           if (dds->topic_prefix.find_first_of(" \t\n") != std::string::npos) {
             reader.Fail(value, key_path, "a topic prefix must not contain white space");
           }
+        } else if (key == "input_prefix") {
+          dds->input_prefix = reader.String(value, key_path);
+          if (dds->input_prefix.find_first_of(" \t\n") != std::string::npos) {
+            reader.Fail(value, key_path, "a topic prefix must not contain white space");
+          }
+        } else if (key == "stale_periods") {
+          dds->stale_periods = reader.NumberAtLeast(value, key_path, 0.0, true);
+        } else if (key == "status_rate_hz") {
+          dds->status_rate_hz = reader.NumberAtLeast(value, key_path, 0.0, true);
         } else if (key == "qos") {
           reader.ForEachKey(
-              value, key_path, {"reliability", "depth"},
+              value, key_path, {"reliability", "input_reliability", "depth"},
               [&](const std::string& qos_key, const YAML::Node& qos_value,
                   const std::string& qos_path) {
-                if (qos_key == "reliability") {
+                if (qos_key == "reliability" || qos_key == "input_reliability") {
+                  DdsReliability* target =
+                      qos_key == "reliability" ? &dds->reliability : &dds->input_reliability;
                   const std::string reliability = reader.String(qos_value, qos_path);
                   if (reliability == "reliable") {
-                    dds->reliability = DdsReliability::kReliable;
+                    *target = DdsReliability::kReliable;
                   } else if (reliability == "best_effort") {
-                    dds->reliability = DdsReliability::kBestEffort;
+                    *target = DdsReliability::kBestEffort;
                   } else {
                     reader.Fail(qos_value, qos_path,
                                 "expected one of reliable, best_effort; got '" + reliability +

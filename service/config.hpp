@@ -68,8 +68,17 @@ enum class DdsReliability { kReliable, kBestEffort };
 struct DdsConfig {
   int domain_id = 0;                   ///< 0..232
   std::string topic_prefix = "rt/wbe/";  ///< prefix of every published topic
-  DdsReliability reliability = DdsReliability::kReliable;  ///< dds.qos.reliability
+  DdsReliability reliability = DdsReliability::kReliable;  ///< dds.qos.reliability (outputs)
+  /// dds.qos.input_reliability: what the input readers request; best_effort also matches a
+  /// best-effort (ROS 2 sensor-data) publisher, reliable matches only reliable ones.
+  DdsReliability input_reliability = DdsReliability::kReliable;
   int history_depth = 1;                                   ///< dds.qos.depth, >= 1
+  /// Prefix of the robot's input topics: <input_prefix>joint_states, <input_prefix>imu,
+  /// <input_prefix>ft/<sensor> (what a robot bridge or `wbe sim --dds` publishes).
+  std::string input_prefix = "rt/icub/";
+  /// Inputs are stale after this many estimator.sample_period without a joint state, > 0.
+  double stale_periods = 2.0;
+  double status_rate_hz = 10.0;  ///< rate of <topic_prefix>status, > 0
 };
 
 struct Config {

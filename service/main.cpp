@@ -24,6 +24,8 @@ int Run(int argc, char** argv) {
   wbe::service::AddModelInfoCommand(app);
   wbe::service::AddReplayCommand(app);
   wbe::service::AddSimCommand(app);
+  wbe::service::AddServeCommand(app);
+  wbe::service::AddEchoCommand(app);
   wbe::service::AddExperimentCommand(app);
   // Registration point: one Add<Name>Command per subcommand, each in its own file and declared
   // in commands.hpp. Still to come: serve, echo, experiment.

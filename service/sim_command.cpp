@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -10,8 +11,10 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "service/commands.hpp"
+#include "service/dds/sim_bridge.hpp"
 #include "service/model_loading.hpp"
 #include "wbe/sim/simulation.hpp"
 
@@ -225,13 +228,43 @@ void RunSim(const SimOptions& options) {
 
 }  // namespace
 
+std::string SimLogLine(const sim::Simulation& simulation) {
+  ordered_json line = InputRecord(simulation);
+  line["sensors"] = SensorRecord(simulation);
+  line["truth"] = TruthRecord(simulation);
+  return line.dump();
+}
+
 void AddSimCommand(CLI::App& app) {
   auto options = std::make_shared<SimOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sim", "Run a scenario on the Bullet iCub plant and log samples (replay input + truth)");
   cmd->add_option("--scenario", options->scenario, "Scenario YAML file (config/scenarios/*.yaml)")
       ->required();
-  cmd->add_option("--log", options->log, "Output JSON lines ('-' for stdout)")->required();
+  cmd->add_option("--log", options->log,
+                  "Output JSON lines ('-' for stdout); with --dds optional, the same lines");
+  // --dds: publish on DDS instead of logging (service/sim_dds.cpp, docs/dds.md).
+  auto dds = std::make_shared<SimDdsOptions>();
+  auto use_dds = std::make_shared<bool>(false);
+  CLI::Option* dds_flag = cmd->add_flag("--dds", *use_dds,
+                                        "Publish the sensors on DDS and apply the setpoints of "
+                                        "wbe serve instead of logging (docs/dds.md)");
+  cmd->add_flag("--lockstep", dds->lockstep,
+                "With --dds: wait for the setpoints answering step k before step k+1")
+      ->needs(dds_flag);
+  cmd->add_option("--config", dds->config, "With --dds: the wbe configuration (dds section)")
+      ->needs(dds_flag);
+  cmd->add_option("--domain", dds->domain, "With --dds: DDS domain id (overrides dds.domain_id)")
+      ->check(CLI::Range(0, 232))
+      ->needs(dds_flag);
+  auto ft_dropout = std::make_shared<std::vector<double>>();
+  cmd->add_option("--ft-dropout", *ft_dropout,
+                  "With --dds: publish no F/T sample for START <= t < START + DURATION [s] "
+                  "(a fault for tests)")
+      ->expected(2)
+      ->delimiter(',')
+      ->type_name("START,DURATION")
+      ->needs(dds_flag);
   cmd->add_option("--model", options->model,
                   "Robot name or URDF path (overrides the scenario's 'model')");
   cmd->add_option("--actuators", options->actuators,
@@ -242,7 +275,33 @@ void AddSimCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   auto* fast = cmd->add_flag("--fast", options->fast, "Run as fast as possible (default)");
   cmd->add_flag("--realtime", options->realtime, "Pace the run to the wall clock")->excludes(fast);
-  cmd->callback([options] { RunSim(*options); });
+  cmd->callback([options, dds, use_dds, ft_dropout] {
+    if (*use_dds) {
+      if (!ft_dropout->empty()) {
+        if (!std::isfinite((*ft_dropout)[0]) || !std::isfinite((*ft_dropout)[1]) ||
+            (*ft_dropout)[0] < 0.0 || (*ft_dropout)[1] <= 0.0) {
+          throw CLI::ValidationError("--ft-dropout",
+                                     "START must be >= 0 and DURATION > 0 (seconds)");
+        }
+        dds->ft_dropout_start = (*ft_dropout)[0];
+        dds->ft_dropout_duration = (*ft_dropout)[1];
+      }
+      if (!options->truth_log.empty()) {
+        throw CLI::ValidationError("--truth", "not with --dds: --log writes truth in each line");
+      }
+      dds->log = options->log;
+      dds->scenario = options->scenario;
+      dds->model = options->model;
+      dds->actuators = options->actuators;
+      dds->duration = options->duration;
+      RunSimDds(*dds);
+      return;
+    }
+    if (options->log.empty()) {
+      throw CLI::RequiredError("--log");
+    }
+    RunSim(*options);
+  });
 }
 
 }  // namespace wbe::service

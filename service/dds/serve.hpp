@@ -1,0 +1,110 @@
+#pragma once
+/// `wbe serve`: the estimation service on DDS (docs/dds.md).
+///
+/// Service subscribes to the robot's inputs (joint states, one WrenchStamped per F/T sensor,
+/// the IMU), runs the estimator on every joint-state sample with the latest F/T and IMU
+/// readings, and publishes per-limb tau_e, all joint torques, the contact wrenches and the
+/// per-limb motor setpoints, each stamped with the input's stamp; the status at 10 Hz; and a
+/// reply to every command. Each limb has a control mode (off, torque, impedance: set_mode,
+/// docs/dds.md "Control modes") run by one core::LimbController.
+///
+/// Setup: the constructor (creates every entity and buffer; throws DdsError, EstimatorError,
+/// ConfigError). Cycle: the per-sample path inside Spin (take, parse, estimate, publish) uses
+/// only preallocated storage; commands run between samples and may allocate.
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "service/config.hpp"
+#include "service/dds/dds.hpp"
+#include "service/dds/messages.hpp"
+#include "service/dds/types.hpp"
+#include "wbe/core/estimator.hpp"
+
+namespace wbe::service::dds {
+
+/// Topic names, from the dds section of the configuration.
+struct Topics {
+  std::string joint_states, imu;
+  std::vector<std::string> ft;  ///< per model.sensors()
+  std::string joint_torques, status, command, command_reply, setpoints_done;
+  explicit Topics(const DdsConfig& dds, const core::Model& model);
+  Topics(const DdsConfig& dds, std::vector<std::string> sensor_names);
+  [[nodiscard]] std::string ExternalTorques(const std::string& limb) const {
+    return prefix + limb + "/external_torques";
+  }
+  [[nodiscard]] std::string Setpoints(const std::string& limb) const {
+    return prefix + limb + "/setpoints";
+  }
+  [[nodiscard]] std::string Contact(const std::string& frame) const {
+    return prefix + "contacts/" + frame;
+  }
+  std::string prefix;  ///< dds.topic_prefix
+};
+
+/// The QoS of each topic (docs/dds.md, "QoS per topic").
+QosSpec InputQos(const DdsConfig& dds);
+QosSpec OutputQos(const DdsConfig& dds);
+QosSpec StatusQos();
+QosSpec CommandQos();
+
+/// Monotonic clock the service uses for staleness and status timing (injectable for tests).
+using Clock = std::function<std::chrono::steady_clock::time_point()>;
+
+/// Counters and state, as published in the status (also read by tests).
+struct ServiceCounters {
+  std::uint64_t estimates = 0;
+  std::uint64_t stale_events = 0;
+  std::uint64_t sensor_stale_samples = 0;  ///< estimates with a stale F/T or IMU input
+  std::uint64_t estimator_errors = 0;
+  std::array<std::uint64_t, kInputFaultCount> dropped{};  ///< by InputFault
+  std::uint64_t status_published = 0;
+  std::uint64_t zero_setpoints_published = 0;  ///< setpoint sets forced to zero (stale)
+  bool inputs_stale = true;       ///< no joint state yet, or none for > stale_periods
+  bool estimates_valid = false;   ///< the latest estimate is usable
+};
+
+class Service {
+ public:
+  /// Setup. `log`: where diagnostics go (stderr in `wbe serve`). `clock`: empty = steady_clock.
+  /// `actuators`: the actuator description the limbs' controllers are built from (T, motors,
+  /// torque-to-voltage scaling, limits; docs/dds.md "Control modes"); empty = the default
+  /// config/actuators.yaml, and if that cannot be loaded every limb has mode "off" only (logged).
+  /// A file given explicitly that cannot be loaded throws.
+  Service(const Config& config, const core::Model& model, std::FILE* log, Clock clock = {},
+          const std::filesystem::path& actuators = {});
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  /// Waits up to `timeout` for input, then handles everything pending: inputs, commands, the
+  /// staleness check and the status when due.
+  void Spin(std::chrono::nanoseconds timeout);
+  /// Spins until `stop` becomes true (checked at least every sample period).
+  void Run(const std::atomic<bool>& stop);
+
+  [[nodiscard]] const ServiceCounters& counters() const { return counters_; }
+  [[nodiscard]] const Topics& topics() const { return topics_; }
+  /// The setpoints last published for limb `index` (config.limbs order).
+  [[nodiscard]] std::span<const double> setpoints(std::size_t index) const;
+  /// The control mode of limb `index` (config.limbs order): "off", "torque" or "impedance".
+  [[nodiscard]] const std::string& mode(std::size_t index) const;
+  /// Why limb `index` has no controller (empty: it has one).
+  [[nodiscard]] const std::string& controller_unavailable(std::size_t index) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Topics topics_;
+  ServiceCounters counters_;
+};
+
+}  // namespace wbe::service::dds

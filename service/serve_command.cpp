@@ -1,0 +1,76 @@
+/// `wbe serve`: the estimation service on DDS (service/dds/serve.hpp, docs/dds.md). Runs until
+/// SIGINT or SIGTERM, then deletes every DDS entity and prints a summary.
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "service/commands.hpp"
+#include "service/config.hpp"
+#include "service/dds/serve.hpp"
+
+namespace wbe::service {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void OnStopSignal(int /*signal*/) { g_stop.store(true); }
+
+struct ServeOptions {
+  std::string config;
+  int domain = -1;
+};
+
+void RunServe(const ServeOptions& options) {
+  Config config = options.config.empty() ? LoadDefaultConfig() : LoadConfig(options.config);
+  if (options.domain >= 0) {
+    config.dds.domain_id = options.domain;
+  }
+  const core::Model model =
+      core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config));
+  ValidateAgainstModel(config, model);
+  g_stop.store(false);
+  dds::Service service(config, model, stderr);
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
+  std::fprintf(stderr, "wbe serve: %s on DDS domain %d: inputs %s, %s, %s..., outputs under %s\n",
+               model.robot_name().c_str(), config.dds.domain_id,
+               service.topics().joint_states.c_str(), service.topics().imu.c_str(),
+               (config.dds.input_prefix + "ft/").c_str(), config.dds.topic_prefix.c_str());
+  std::fflush(stderr);
+  service.Run(g_stop);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  const dds::ServiceCounters& c = service.counters();
+  std::uint64_t dropped = 0;
+  for (const std::uint64_t d : c.dropped) {
+    dropped += d;
+  }
+  std::fprintf(stderr,
+               "wbe serve: stopped: %llu estimates, %llu samples dropped, %llu estimator errors, "
+               "%llu stale events\n",
+               static_cast<unsigned long long>(c.estimates),
+               static_cast<unsigned long long>(dropped),
+               static_cast<unsigned long long>(c.estimator_errors),
+               static_cast<unsigned long long>(c.stale_events));
+}
+
+}  // namespace
+
+void AddServeCommand(CLI::App& app) {
+  auto options = std::make_shared<ServeOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "serve", "Run the estimation service on DDS until SIGINT/SIGTERM (docs/dds.md)");
+  cmd->add_option("--config", options->config,
+                  "YAML configuration (default: config/icub.yaml, else the embedded copy)");
+  cmd->add_option("--domain", options->domain, "DDS domain id (overrides dds.domain_id)")
+      ->check(CLI::Range(0, 232));
+  cmd->callback([options] { RunServe(*options); });
+}
+
+}  // namespace wbe::service

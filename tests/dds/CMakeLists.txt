@@ -1,0 +1,30 @@
+# dds_test: the IDL round trip, the conversions and the DDS service (loopback only; every test
+# has its own domain id, 10..59; control_modes_test 120..139). The Python client test runs docs/examples with the PyPI
+# cyclonedds package from .deps/python (scripts/setup.sh).
+add_executable(dds_test
+  cli_test.cpp
+  idl_roundtrip_test.cpp
+  messages_test.cpp
+  serve_test.cpp
+  control_modes_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/service/test_util.cpp)
+target_link_libraries(dds_test PRIVATE wbe::service wbe::sim wbe::warnings
+  wbe::test_heap_counter GTest::gtest_main)
+target_include_directories(dds_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(dds_test PRIVATE
+  WBE_EXE="$<TARGET_FILE:wbe>"
+  WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(dds_test wbe)
+set(WBE_DDS_LOOPBACK "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/config/cyclonedds-loopback.xml")
+gtest_discover_tests(dds_test TEST_PREFIX "dds." DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "${WBE_DDS_LOOPBACK}" TIMEOUT 120)
+
+# The independent client: docs/examples/left_arm_tau_e.py against `wbe serve` fed by
+# `wbe sim --dds --lockstep` (domain 40), plus `wbe echo`.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME dds.python_client
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
+          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 40)
+set_tests_properties(dds.python_client PROPERTIES
+  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
+  TIMEOUT 300)

@@ -1,0 +1,67 @@
+/// The DDS commands' command lines, run as the built `wbe` (errors: exit 2, a message naming
+/// the file, line and key or the topic). Domain 50.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tests/service/test_util.hpp"
+
+namespace wbe::service {
+namespace {
+
+using testing::RunCommand;
+using testing::ShellQuote;
+using testing::TempDir;
+
+std::string Wbe(const std::string& args) { return ShellQuote(WBE_EXE) + " " + args; }
+
+TEST(DdsCli, ServeRejectsABadConfigNamingTheFileAndKey) {
+  TempDir dir;
+  const auto bad = dir.Write("serve.yaml", "robot:\n  model: iCubGenova04\ndds:\n  stale_period: 2\n");
+  const auto run = RunCommand(Wbe("serve --config " + ShellQuote(bad.string())));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("serve.yaml:4:"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("dds.stale_period"), std::string::npos) << run.err;
+}
+
+TEST(DdsCli, EchoRejectsATopicOfUnknownType) {
+  const auto run = RunCommand(Wbe("echo rt/wbe/mystery --domain 50 --count 1"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("cannot tell the type of topic 'rt/wbe/mystery'"), std::string::npos)
+      << run.err;
+}
+
+TEST(DdsCli, EchoTimesOutWithStatusOneWhenNothingArrives) {
+  const auto run = RunCommand(Wbe("echo status --domain 50 --count 1 --timeout 0.2"));
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_NE(run.err.find("0 samples"), std::string::npos) << run.err;
+}
+
+TEST(DdsCli, SimDdsFlagsNeedDdsAndLogStillRequiredWithout) {
+  const std::string scenario = ShellQuote(std::string(WBE_SOURCE_DIR) +
+                                          "/config/scenarios/static_pose.yaml");
+  auto run = RunCommand(Wbe("sim --scenario " + scenario));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--log is required"), std::string::npos) << run.err;
+  run = RunCommand(Wbe("sim --lockstep --scenario " + scenario + " --log /dev/null"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--lockstep requires --dds"), std::string::npos) << run.err;
+  run = RunCommand(Wbe("sim --ft-dropout 0.1,0.2 --scenario " + scenario + " --log /dev/null"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--ft-dropout requires --dds"), std::string::npos) << run.err;
+  // With --dds, --log writes the truth into each line, so a separate --truth file is refused;
+  // a dropout needs a start >= 0 and a positive duration.
+  run = RunCommand(Wbe("sim --dds --scenario " + scenario + " --log /dev/null --truth /dev/null"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--truth"), std::string::npos) << run.err;
+  run = RunCommand(Wbe("sim --dds --scenario " + scenario + " --ft-dropout 0.1,-1"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("DURATION > 0"), std::string::npos) << run.err;
+  run = RunCommand(Wbe("sim --dds --scenario " + scenario + " --ft-dropout 0.1"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--ft-dropout"), std::string::npos) << run.err;
+}
+
+}  // namespace
+}  // namespace wbe::service
