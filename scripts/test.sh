@@ -1,7 +1,16 @@
 #!/usr/bin/env bash
 # Configures, builds (2 jobs) and tests wbe with the `ci` preset: AddressSanitizer + UBSan,
 # warnings as errors, benchmarks compiled. The build goes to build/ci. This is the command
-# README.md gives and .ci/run runs. Run scripts/setup.sh once first.
+# README.md gives and .ci/run runs. Run scripts/setup.sh once first. At the end it prints the
+# scenario suite's table (tests/scenarios, docs/scenarios.md).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-exec cmake --workflow --preset ci
+table=build/ci/tests/scenarios/results/table.txt
+rm -f "${table}"
+status=0
+cmake --workflow --preset ci || status=$?
+if [[ -f "${table}" ]]; then
+  printf '\nScenario suite (docs/scenarios.md):\n'
+  cat "${table}"
+fi
+exit "${status}"
