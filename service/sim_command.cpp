@@ -16,6 +16,7 @@
 #include "service/commands.hpp"
 #include "service/dds/sim_bridge.hpp"
 #include "service/model_loading.hpp"
+#include "service/sim_setup.hpp"
 #include "wbe/sim/simulation.hpp"
 
 namespace wbe::service {
@@ -161,23 +162,11 @@ std::ostream& OpenOutput(const std::string& path, std::unique_ptr<std::ofstream>
 }
 
 void RunSim(const SimOptions& options) {
-  sim::Scenario scenario = sim::LoadScenario(options.scenario);
-  if (options.duration > 0.0) {
-    scenario.duration = options.duration;
-  }
-  ModelRequest request;
-  if (!options.model.empty()) {
-    request.robot_or_path = options.model;
-  } else if (!scenario.model.empty()) {
-    request.robot_or_path = scenario.model;
-  }
-  const core::Model model = LoadModel(request);
-  std::optional<sim::ActuatorConfig> actuators;
-  if (scenario.actuators_enabled) {
-    const std::filesystem::path file =
-        options.actuators.empty() ? scenario.actuators : std::filesystem::path(options.actuators);
-    actuators = sim::LoadActuatorConfig(file, model);
-  }
+  const SimSetup setup =
+      LoadSimSetup(options.scenario, options.model, options.actuators, options.duration);
+  const sim::Scenario& scenario = setup.scenario;
+  const std::optional<sim::ActuatorConfig>& actuators = setup.actuators;
+  const core::Model& model = setup.model;
   sim::Simulation simulation(model, scenario, actuators ? &*actuators : nullptr);
 
   std::unique_ptr<std::ofstream> log_file;
@@ -227,6 +216,27 @@ void RunSim(const SimOptions& options) {
 }
 
 }  // namespace
+
+SimSetup LoadSimSetup(const std::string& scenario_file, const std::string& model,
+                      const std::string& actuators, double duration) {
+  sim::Scenario scenario = sim::LoadScenario(scenario_file);
+  if (duration > 0.0) {
+    scenario.duration = duration;
+  }
+  ModelRequest request;
+  if (!model.empty()) {
+    request.robot_or_path = model;
+  } else if (!scenario.model.empty()) {
+    request.robot_or_path = scenario.model;
+  }
+  SimSetup setup{std::move(scenario), LoadModel(request), std::nullopt};
+  if (setup.scenario.actuators_enabled) {
+    const std::filesystem::path file = actuators.empty() ? setup.scenario.actuators
+                                                         : std::filesystem::path(actuators);
+    setup.actuators = sim::LoadActuatorConfig(file, setup.model);
+  }
+  return setup;
+}
 
 std::string SimLogLine(const sim::Simulation& simulation) {
   ordered_json line = InputRecord(simulation);

@@ -21,6 +21,7 @@
 #include "service/dds/sim_bridge.hpp"
 #include "service/dds/types.hpp"
 #include "service/model_loading.hpp"
+#include "service/sim_setup.hpp"
 #include "wbe/sim/simulation.hpp"
 
 namespace wbe::service {
@@ -48,25 +49,12 @@ void RunSimDds(const SimDdsOptions& options) {
   if (options.domain >= 0) {
     config.dds.domain_id = options.domain;
   }
-  sim::Scenario scenario = sim::LoadScenario(options.scenario);
-  if (options.duration > 0.0) {
-    scenario.duration = options.duration;
-  }
-  ModelRequest request;
-  if (!options.model.empty()) {
-    request.robot_or_path = options.model;
-  } else if (!scenario.model.empty()) {
-    request.robot_or_path = scenario.model;
-  }
-  const core::Model model = LoadModel(request);
+  SimSetup setup =
+      LoadSimSetup(options.scenario, options.model, options.actuators, options.duration);
+  sim::Scenario& scenario = setup.scenario;
+  const core::Model& model = setup.model;
+  const std::optional<sim::ActuatorConfig>& actuators = setup.actuators;
   ValidateAgainstModel(config, model);
-
-  std::optional<sim::ActuatorConfig> actuators;
-  if (scenario.actuators_enabled) {
-    const std::filesystem::path file =
-        options.actuators.empty() ? scenario.actuators : std::filesystem::path(options.actuators);
-    actuators = sim::LoadActuatorConfig(file, model);
-  }
   sim::Simulation simulation(model, scenario, actuators ? &*actuators : nullptr);
   const std::size_t nmotors =
       simulation.actuators() != nullptr ? simulation.actuators()->motor_names().size() : 0;
