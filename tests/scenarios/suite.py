@@ -326,6 +326,22 @@ def metric_contact_moment_error(run, e, window):
     return contact_error(run, e, window, range(3, 6))
 
 
+def metric_contact_force_bias(run, e, window):
+    """max over the three axes of |mean over the window of (f(DDS) - f(truth))| at the contact
+    frame [N]: zero-mean noise must leave no bias."""
+    key = ("contact", e["frame"])
+    sums, n = [0.0, 0.0, 0.0], 0
+    for t in truth_steps(run, window):
+        got = run["rec"].data[key].get(t)
+        if got is None:
+            return math.inf
+        truth = run["truth"][t]["contact_wrenches"][e["frame"]]
+        for i in range(3):
+            sums[i] += got[i] - truth[i]
+        n += 1
+    return max(abs(x) / n for x in sums) if n else math.nan
+
+
 def metric_weight_error(run, e, window):
     """max over the window of |sum of the frames' normal forces - m g| / (m g)."""
     weight = run["mass"] * 9.81
@@ -424,6 +440,7 @@ METRICS = {
     "tau_e_abs": (metric_tau_e_abs, ()),
     "contact_force_error": (metric_contact_force_error, ("frame",)),
     "contact_moment_error": (metric_contact_moment_error, ("frame",)),
+    "contact_force_bias": (metric_contact_force_bias, ("frame",)),
     "weight_error": (metric_weight_error, ("frames",)),
     "samples_lost": (metric_samples_lost, ()),
     "valid_fraction": (metric_valid_fraction, ()),
