@@ -23,6 +23,7 @@
 #include "service/experiment.hpp"
 #include "common/heap_counter.hpp"
 #include "tests/dds/dds_test_util.hpp"
+#include "tests/dds/service_fixture.hpp"
 #include "wbe/core/control.hpp"
 #include "wbe/sim/actuators.hpp"
 
@@ -31,32 +32,21 @@ namespace {
 
 using testing::kPatience;
 using testing::WaitFor;
-using Time = std::chrono::steady_clock::time_point;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-struct Robot {
-  Config config;
-  core::Model model;
-  sim::ActuatorConfig actuators;
-  Robot()
-      : config(LoadConfigFromString(EmbeddedDefaultConfigText(), "<embedded>", WBE_SOURCE_DIR)),
-        model(core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config))),
-        actuators(sim::LoadActuatorConfig(DefaultActuatorFile(), model)) {
-    ValidateAgainstModel(config, model);
-  }
-};
-const Robot& TheRobot() {
-  static const Robot robot;
-  return robot;
+/// The default robot's actuator description (config/actuators.yaml), loaded once.
+const sim::ActuatorConfig& TheActuators() {
+  static const sim::ActuatorConfig actuators =
+      sim::LoadActuatorConfig(DefaultActuatorFile(), testing::TheDefaultRobot().model);
+  return actuators;
 }
 
 /// The gear ratio N and back-EMF constant K_e [V s/rad] of the motor that drives `joint`
 /// alone (a single-joint actuator group), read from the actuator description.
 void DirectMotor(const std::string& joint, double* gear_ratio, double* back_emf) {
-  const Robot& robot = TheRobot();
-  const core::JointIndex j = robot.model.JointIndexOf(joint);
-  for (const sim::ActuatorGroup& group : robot.actuators.groups) {
+  const core::JointIndex j = testing::TheDefaultRobot().model.JointIndexOf(joint);
+  for (const sim::ActuatorGroup& group : TheActuators().groups) {
     if (group.joints.size() == 1 && group.joints[0] == j) {
       *gear_ratio = group.motors[0].gear_ratio;
       *back_emf = group.motors[0].back_emf_constant;
@@ -66,52 +56,20 @@ void DirectMotor(const std::string& joint, double* gear_ratio, double* back_emf)
   FAIL() << joint << " is not driven by a motor of its own";
 }
 
-class ControlModesTest : public ::testing::Test {
+/// The shared in-process fixture with a reader of the right arm's setpoints; the right arm at
+/// the paper's stiffness pose, every other joint mid-range.
+class ControlModesTest : public testing::ServiceFixture {
  protected:
   void Start(int domain) {
-    const Robot& robot = TheRobot();
-    config_ = robot.config;
-    config_.dds.domain_id = domain;
-    log_ = std::tmpfile();
-    ASSERT_NE(log_, nullptr);
-    service_ = std::make_unique<Service>(config_, robot.model, log_, [this] { return now_; });
-    participant_ = std::make_unique<Participant>(domain);
-    const Topics& topics = service_->topics();
-    QosSpec qos;
-    qos.depth = 16;
-    joints_ = std::make_unique<Writer<msg::JointState>>(*participant_, topics.joint_states, qos);
-    imu_ = std::make_unique<Writer<msg::Imu>>(*participant_, topics.imu, qos);
-    for (const std::string& t : topics.ft) {
-      ft_.emplace_back(*participant_, t, qos);
+    StartService(domain, "right_arm", OutputQos(testing::TheDefaultRobot().config.dds).depth);
+    if (HasFatalFailure()) {
+      return;
     }
-    commands_ = std::make_unique<Writer<msg::Command>>(*participant_, topics.command, CommandQos());
-    replies_ = std::make_unique<Reader<msg::CommandReply>>(*participant_, topics.command_reply,
-                                                           CommandQos());
-    status_ =
-        std::make_unique<Reader<msg::EstimatorStatus>>(*participant_, topics.status, StatusQos());
-    setpoints_ = std::make_unique<Reader<msg::Float64MultiArray>>(
-        *participant_, topics.Setpoints("right_arm"), OutputQos(config_.dds));
-    ASSERT_TRUE(WaitFor([&] {
-      bool ok = joints_->matched() == 1 && imu_->matched() == 1 && commands_->matched() == 1 &&
-                replies_->matched() == 1 && status_->matched() == 1 &&
-                setpoints_->matched() == 1;
-      for (const auto& w : ft_) {
-        ok = ok && w.matched() == 1;
-      }
-      return ok;
-    }));
-    for (const core::Joint& j : robot.model.joints()) {
-      names_.push_back(j.name);
-    }
-    for (std::string& n : names_) {
-      name_ptrs_.push_back(n.data());
-    }
-    q_.assign(names_.size(), 0.0);
-    dq_.assign(names_.size(), 0.0);
+    const core::Model& model = testing::TheDefaultRobot().model;
     // Inside every joint's limits: the paper's stiffness pose on the right arm, mid-range
     // elsewhere.
     for (std::size_t j = 0; j < names_.size(); ++j) {
-      const core::Joint& joint = robot.model.joints()[j];
+      const core::Joint& joint = model.joints()[j];
       if (joint.has_position_limits) {
         q_[j] = 0.5 * (joint.lower + joint.upper);
       }
@@ -120,67 +78,8 @@ class ControlModesTest : public ::testing::Test {
                                           "r_shoulder_yaw", "r_elbow"};
     const std::vector<double> pose_deg = {-30.0, 37.0, 6.0, 73.0};
     for (std::size_t i = 0; i < arm.size(); ++i) {
-      q_[robot.model.JointIndexOf(arm[i])] = pose_deg[i] * kDeg;
+      q_[model.JointIndexOf(arm[i])] = pose_deg[i] * kDeg;
     }
-  }
-
-  void TearDown() override {
-    service_.reset();
-    if (log_ != nullptr && HasFailure()) {
-      std::rewind(log_);
-      char line[512];
-      while (std::fgets(line, sizeof line, log_) != nullptr) {
-        std::fputs(line, stderr);
-      }
-    }
-    if (log_ != nullptr) {
-      std::fclose(log_);
-    }
-  }
-
-  template <class F>
-  bool SpinUntil(F ready) {
-    const auto end = std::chrono::steady_clock::now() + kPatience;
-    while (!ready()) {
-      if (std::chrono::steady_clock::now() > end) {
-        return false;
-      }
-      service_->Spin(std::chrono::milliseconds(1));
-    }
-    return true;
-  }
-
-  /// One good step k (t = k ms): IMU at rest, every F/T the same small reading, then the joint
-  /// state q_; spins until the service has estimated it.
-  void GoodStep(int k) {
-    const std::uint64_t before = service_->counters().estimates;
-    PublishStep(k);
-    ASSERT_TRUE(SpinUntil([&] { return service_->counters().estimates == before + 1; }))
-        << "step " << k << " was not estimated";
-  }
-
-  /// The inputs of step k, without spinning the service.
-  void PublishStep(int k) {
-    const StampParts stamp = ToStamp(0.001 * k);
-    std::string frame;
-    msg::Imu imu{};
-    imu.header = {{stamp.sec, stamp.nanosec}, frame.data()};
-    imu.linear_acceleration = {0.0, 0.0, 9.81};
-    imu.orientation.w = 1.0;
-    ASSERT_EQ(imu_->Write(imu), DDS_RETCODE_OK);
-    for (auto& w : ft_) {
-      msg::WrenchStamped m{};
-      m.header = {{stamp.sec, stamp.nanosec}, frame.data()};
-      m.wrench = {{0.0, 0.0, 1.0}, {0.0, 0.0, 0.0}};
-      ASSERT_EQ(w.Write(m), DDS_RETCODE_OK);
-    }
-    const auto n = static_cast<std::uint32_t>(names_.size());
-    msg::JointState m{};
-    m.header = {{stamp.sec, stamp.nanosec}, frame.data()};
-    m.name = {n, n, name_ptrs_.data(), false};
-    m.position = {n, n, q_.data(), false};
-    m.velocity = {n, n, dq_.data(), false};
-    ASSERT_EQ(joints_->Write(m), DDS_RETCODE_OK);
   }
 
   /// Steps k = *k + 1 .. *k + count.
@@ -272,26 +171,11 @@ class ControlModesTest : public ::testing::Test {
     const std::vector<std::string>& joints = config_.limbs[Limb(limb)].joints;
     std::vector<double> gains(joints.size(), kd);
     for (const std::string& j : joints) {
-      gains.push_back(q_[TheRobot().model.JointIndexOf(j)]);
+      gains.push_back(q_[testing::TheDefaultRobot().model.JointIndexOf(j)]);
     }
     return gains;
   }
 
-  Config config_;
-  std::FILE* log_ = nullptr;
-  Time now_ = Time() + std::chrono::hours(1);
-  std::unique_ptr<Service> service_;
-  std::unique_ptr<Participant> participant_;
-  std::unique_ptr<Writer<msg::JointState>> joints_;
-  std::unique_ptr<Writer<msg::Imu>> imu_;
-  std::vector<Writer<msg::WrenchStamped>> ft_;
-  std::unique_ptr<Writer<msg::Command>> commands_;
-  std::unique_ptr<Reader<msg::CommandReply>> replies_;
-  std::unique_ptr<Reader<msg::EstimatorStatus>> status_;
-  std::unique_ptr<Reader<msg::Float64MultiArray>> setpoints_;
-  std::vector<std::string> names_;
-  std::vector<char*> name_ptrs_;
-  std::vector<double> q_, dq_;
   std::uint64_t request_ = 0;
 };
 

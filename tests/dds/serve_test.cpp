@@ -18,6 +18,7 @@
 #include "service/dds/serve.hpp"
 #include "service/dds/types.hpp"
 #include "tests/dds/dds_test_util.hpp"
+#include "tests/dds/service_fixture.hpp"
 #include "wbe/core/resolver.hpp"
 
 namespace wbe::service::dds {
@@ -26,139 +27,22 @@ namespace {
 using testing::kPatience;
 using testing::TakeOne;
 using testing::WaitFor;
-using Time = std::chrono::steady_clock::time_point;
 
-/// The default configuration and its model, loaded once.
-struct Robot {
-  Config config;
-  core::Model model;
-  Robot()
-      : config(LoadConfigFromString(EmbeddedDefaultConfigText(), "<embedded>", WBE_SOURCE_DIR)),
-        model(core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config))) {
-    ValidateAgainstModel(config, model);
-  }
-};
-const Robot& TheRobot() {
-  static const Robot robot;
-  return robot;
-}
-
-/// A fake robot bridge plus a service on one domain, with a fake clock.
-class ServeTest : public ::testing::Test {
+/// The shared in-process fixture, plus a reader of the left arm's tau_e; every joint at 0.1 rad.
+class ServeTest : public testing::ServiceFixture {
  protected:
   void Start(int domain) {
-    const Robot& robot = TheRobot();
-    config_ = robot.config;
-    config_.dds.domain_id = domain;
-    log_ = std::tmpfile();
-    ASSERT_NE(log_, nullptr);
-    service_ = std::make_unique<Service>(config_, robot.model, log_, [this] { return now_; });
-    participant_ = std::make_unique<Participant>(domain);
-    const Topics& topics = service_->topics();
-    QosSpec qos;
-    qos.depth = 16;
-    joints_ = std::make_unique<Writer<msg::JointState>>(*participant_, topics.joint_states, qos);
-    imu_ = std::make_unique<Writer<msg::Imu>>(*participant_, topics.imu, qos);
-    for (const std::string& t : topics.ft) {
-      ft_.emplace_back(*participant_, t, qos);
-    }
-    commands_ = std::make_unique<Writer<msg::Command>>(*participant_, topics.command, CommandQos());
-    replies_ =
-        std::make_unique<Reader<msg::CommandReply>>(*participant_, topics.command_reply, CommandQos());
-    status_ = std::make_unique<Reader<msg::EstimatorStatus>>(*participant_, topics.status, StatusQos());
     // Deep enough to keep every sample these tests publish.
+    StartService(domain, "left_arm", 1000);
+    if (HasFatalFailure()) {
+      return;
+    }
     QosSpec keep_all = OutputQos(config_.dds);
     keep_all.depth = 1000;
-    setpoints_ = std::make_unique<Reader<msg::Float64MultiArray>>(
-        *participant_, topics.Setpoints("left_arm"), keep_all);
     tau_e_ = std::make_unique<Reader<msg::JointState>>(
-        *participant_, topics.ExternalTorques("left_arm"), keep_all);
-    ASSERT_TRUE(WaitFor([&] {
-      bool ok = joints_->matched() == 1 && imu_->matched() == 1 && commands_->matched() == 1 &&
-                replies_->matched() == 1 && setpoints_->matched() == 1 && tau_e_->matched() == 1;
-      for (const auto& w : ft_) {
-        ok = ok && w.matched() == 1;
-      }
-      return ok;
-    }));
-    for (const core::Joint& j : robot.model.joints()) {
-      names_.push_back(j.name);
-    }
-    name_ptrs_.clear();
-    for (std::string& n : names_) {
-      name_ptrs_.push_back(n.data());
-    }
+        *participant_, service_->topics().ExternalTorques("left_arm"), keep_all);
+    ASSERT_TRUE(WaitFor([&] { return tau_e_->matched() == 1; }));
     q_.assign(names_.size(), 0.1);
-    dq_.assign(names_.size(), 0.0);
-  }
-
-  void TearDown() override {
-    service_.reset();
-    if (log_ != nullptr && HasFailure()) {  // show what the service said
-      std::rewind(log_);
-      char line[512];
-      while (std::fgets(line, sizeof line, log_) != nullptr) {
-        std::fputs(line, stderr);
-      }
-    }
-    if (log_ != nullptr) {
-      std::fclose(log_);
-    }
-  }
-
-  /// Spins the service until `ready` or the patience runs out.
-  template <class F>
-  bool SpinUntil(F ready) {
-    const auto end = std::chrono::steady_clock::now() + kPatience;
-    while (!ready()) {
-      if (std::chrono::steady_clock::now() > end) {
-        return false;
-      }
-      service_->Spin(std::chrono::milliseconds(1));
-    }
-    return true;
-  }
-
-  /// Publishes IMU and F/T at step k (t = k ms), good values.
-  void PublishSensors(int k) {
-    const StampParts stamp = ToStamp(0.001 * k);
-    msg::Imu imu{};
-    std::string frame;
-    imu.header = {{stamp.sec, stamp.nanosec}, frame.data()};
-    imu.linear_acceleration = {0.0, 0.0, 9.81};
-    imu.orientation.w = 1.0;
-    ASSERT_EQ(imu_->Write(imu), DDS_RETCODE_OK);
-    const std::uint64_t before = imu_received_;
-    (void)before;
-    for (auto& w : ft_) {
-      msg::WrenchStamped m{};
-      m.header = {{stamp.sec, stamp.nanosec}, frame.data()};
-      m.wrench = {{0.0, 0.0, 1.0}, {0.0, 0.0, 0.0}};
-      ASSERT_EQ(w.Write(m), DDS_RETCODE_OK);
-    }
-  }
-
-  /// Publishes a joint state at stamp `stamp` built from names_, q_, dq_ (as edited by a test).
-  void PublishJoints(StampParts stamp, std::size_t count, std::size_t velocity_count) {
-    msg::JointState m{};
-    std::string frame;
-    m.header = {{stamp.sec, stamp.nanosec}, frame.data()};
-    m.name = {static_cast<std::uint32_t>(count), static_cast<std::uint32_t>(count),
-              name_ptrs_.data(), false};
-    m.position = {static_cast<std::uint32_t>(count), static_cast<std::uint32_t>(count), q_.data(),
-                  false};
-    m.velocity = {static_cast<std::uint32_t>(velocity_count),
-                  static_cast<std::uint32_t>(velocity_count), dq_.data(), false};
-    ASSERT_EQ(joints_->Write(m), DDS_RETCODE_OK);
-  }
-
-  /// One good step k: sensors then joints; spins until the service has estimated it.
-  void GoodStep(int k) {
-    PublishSensors(k);
-    const std::uint64_t before = service_->counters().estimates;
-    PublishJoints(ToStamp(0.001 * k), names_.size(), names_.size());
-    ASSERT_TRUE(SpinUntil([&] { return service_->counters().estimates == before + 1; }))
-        << "step " << k << " was not estimated";
   }
 
   std::uint64_t Dropped(InputFault fault) const {
@@ -181,23 +65,7 @@ class ServeTest : public ::testing::Test {
     return SpinUntil([&] { return replies_->Take(reply, &info) == 1; });
   }
 
-  Config config_;
-  std::FILE* log_ = nullptr;
-  Time now_ = Time() + std::chrono::hours(1);
-  std::unique_ptr<Service> service_;
-  std::unique_ptr<Participant> participant_;
-  std::unique_ptr<Writer<msg::JointState>> joints_;
-  std::unique_ptr<Writer<msg::Imu>> imu_;
-  std::vector<Writer<msg::WrenchStamped>> ft_;
-  std::unique_ptr<Writer<msg::Command>> commands_;
-  std::unique_ptr<Reader<msg::CommandReply>> replies_;
-  std::unique_ptr<Reader<msg::EstimatorStatus>> status_;
-  std::unique_ptr<Reader<msg::Float64MultiArray>> setpoints_;
   std::unique_ptr<Reader<msg::JointState>> tau_e_;
-  std::vector<std::string> names_;
-  std::vector<char*> name_ptrs_;
-  std::vector<double> q_, dq_;
-  std::uint64_t imu_received_ = 0;
 };
 
 TEST_F(ServeTest, GoodSamplesAreEstimatedAndPublishedWithTheInputStamp) {
@@ -460,7 +328,7 @@ TEST_F(ServeTest, CommandsGetReplies) {
   EXPECT_NE(std::string(reply->reason).find("no_such_frame"), std::string::npos) << reply->reason;
   std::vector<std::string> good{"root_link", "l_hand", "r_hand", "l_foot_ft_sensor", "r_sole"};
   // l_foot_ft_sensor may not exist in every model version; fall back to l_sole when absent.
-  if (!TheRobot().model.FindFrame(good[3])) {
+  if (!testing::TheDefaultRobot().model.FindFrame(good[3])) {
     good[3] = "l_sole";
   }
   std::vector<char*> good_ptrs;
