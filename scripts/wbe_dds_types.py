@@ -92,6 +92,7 @@ class InputStatus(IdlStruct, typename="wbe::msg::dds_::InputStatus_"):
     received: uint64
     dropped: uint64
     age: float64
+    writers: int32
 
 
 @final

@@ -39,6 +39,7 @@ target_sources(wbe_service PRIVATE
   dds/dds.cpp
   dds/messages.cpp
   dds/serve.cpp
+  dds/plant_link.cpp
   serve_command.cpp
   echo_command.cpp
   sim_dds.cpp)

@@ -119,7 +119,8 @@ ordered_json ToJson(const msg::EstimatorStatus& m) {
                       {"health", Str(s.health)},
                       {"received", s.received},
                       {"dropped", s.dropped},
-                      {"age", s.age}});
+                      {"age", s.age},
+                      {"writers", s.writers}});
   }
   j["inputs"] = inputs;
   ordered_json limbs = ordered_json::array();

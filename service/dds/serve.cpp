@@ -4,6 +4,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <limits>
 #include <sstream>
 #include <optional>
@@ -226,6 +227,21 @@ struct Service::Impl {
 
   // Reply storage.
   std::string reply_command, reply_reason, reply_result;
+
+  // Requests already handled, per (writer, request_id): a client that got no reply (a lost
+  // sample, or a reply sent before its reader matched) resends the same request, which gets the
+  // stored reply instead of running twice. The last kRequestHistory requests are kept.
+  struct HandledRequest {
+    dds_instance_handle_t writer = 0;
+    std::uint64_t id = 0;
+    bool answered = false;  ///< false while a calibration runs
+    bool success = false;
+    std::string command, reason, result;
+  };
+  static constexpr std::size_t kRequestHistory = 64;
+  std::deque<HandledRequest> handled;
+  dds_instance_handle_t request_writer = 0;      ///< of the request being handled
+  dds_instance_handle_t calibration_writer = 0;  ///< of the calibration's request
 
   // Rate-limited log: per key, the last time logged and the count suppressed since.
   struct LogLimit {
@@ -606,6 +622,16 @@ struct Service::Impl {
     }
 
     const core::Status result = estimator.Estimate(in, &out);
+    if (result == core::Status::kOk && !imu_fresh) {
+      // No usable base motion (never received, or older than stale_after): gravity's direction
+      // and the base acceleration are unknown, so every estimate of this sample is withheld,
+      // as the estimator withholds a sub-model with a bad sensor.
+      out.external_joint_torques.setZero();
+      out.joint_torques.setZero();
+      for (core::Vec6& w : out.contact_wrenches) {
+        w.setZero();
+      }
+    }
     bool valid = result == core::Status::kOk && imu_fresh;
     bool sensors_ok = imu_fresh;
     for (const core::SensorHealth h : out.sensor_health) {
@@ -622,7 +648,7 @@ struct Service::Impl {
           static_cast<int>(why.size()), why.data());
     } else {
       ++counters.estimates;
-      if (calibrating) {
+      if (calibrating && imu_fresh) {
         (void)estimator.AddCalibrationSample(in);
         if (--calibration_remaining == 0) {
           FinishCalibration();
@@ -723,6 +749,9 @@ struct Service::Impl {
         s.health = !got ? kHealthNever : HealthString(out.sensor_health[i - 2]);
       }
       s.age = got && joint_received ? joint_t - t : -1.0;
+      const int writers = i == 0 ? joint_reader.matched()
+                                 : (i == 1 ? imu_reader.matched() : ft_readers[i - 2].matched());
+      s.writers = writers >= 0 ? static_cast<std::int32_t>(writers) : -1;
     }
     for (std::size_t l = 0; l < limb_status.size(); ++l) {
       limb_status[l].mode = limb_mode[l].data();
@@ -735,20 +764,63 @@ struct Service::Impl {
 
   // --- commands (between samples; may allocate) ---
 
-  void Reply(std::uint64_t id, const std::string& command, bool success, std::string reason,
-             std::string result = {}) {
-    reply_command = command;
-    reply_reason = std::move(reason);
-    reply_result = std::move(result);
+  HandledRequest* FindHandled(dds_instance_handle_t writer, std::uint64_t id) {
+    for (HandledRequest& h : handled) {
+      if (h.writer == writer && h.id == id) {
+        return &h;
+      }
+    }
+    return nullptr;
+  }
+
+  void SendReply(std::uint64_t id, bool success) {
     msg::CommandReply reply{id, success, reply_command.data(), reply_reason.data(),
                             reply_result.data()};
     if (reply_writer.Write(reply) < 0) {
       Log(kLogCommand, "cannot publish the reply to request %" PRIu64, id);
     }
+  }
+
+  /// The reply to request `id` of request_writer (stored for resends).
+  void Reply(std::uint64_t id, const std::string& command, bool success, std::string reason,
+             std::string result = {}) {
+    reply_command = command;
+    reply_reason = std::move(reason);
+    reply_result = std::move(result);
+    if (HandledRequest* h = FindHandled(request_writer, id)) {
+      h->answered = true;
+      h->success = success;
+      h->command = reply_command;
+      h->reason = reply_reason;
+      h->result = reply_result;
+    }
+    SendReply(id, success);
     if (!success) {
       Log(kLogCommand, "command %" PRIu64 " '%s' failed: %s", id, command.c_str(),
           reply_reason.c_str());
     }
+  }
+
+  /// A request from `writer`: run it once; a resend gets the stored reply (or, while its
+  /// calibration runs, nothing: the reply comes when it ends).
+  void HandleRequest(const msg::Command& c, dds_instance_handle_t writer) {
+    request_writer = writer;
+    if (const HandledRequest* h = FindHandled(writer, c.request_id)) {
+      if (h->answered) {
+        reply_command = h->command;
+        reply_reason = h->reason;
+        reply_result = h->result;
+        SendReply(h->id, h->success);
+      }
+      return;
+    }
+    if (handled.size() == kRequestHistory) {
+      handled.pop_front();
+    }
+    HandledRequest& entry = handled.emplace_back();
+    entry.writer = writer;
+    entry.id = c.request_id;
+    HandleCommand(c);
   }
 
   void FinishCalibration() {
@@ -764,8 +836,10 @@ struct Service::Impl {
         }
         result << "]\n";
       }
+      request_writer = calibration_writer;
       Reply(calibration_request, "calibrate_offsets", true, "", result.str());
     } catch (const std::exception& error) {
+      request_writer = calibration_writer;
       Reply(calibration_request, "calibrate_offsets", false, error.what());
     }
   }
@@ -934,6 +1008,7 @@ struct Service::Impl {
       calibrating = true;
       calibration_remaining = c.samples > 0 ? c.samples : 1000u;
       calibration_request = id;
+      calibration_writer = request_writer;
       // The reply comes when the samples are in (FinishCalibration).
     } else {
       Reply(id, command, false,
@@ -950,7 +1025,7 @@ struct Service::Impl {
       ProcessJointState(clock());
     }
     while (command_reader.Take(&command_sample, &info) == 1) {
-      HandleCommand(*command_sample);
+      HandleRequest(*command_sample, info.publication_handle);
     }
     const SteadyTime now = clock();
     CheckStale(now);

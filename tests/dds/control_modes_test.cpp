@@ -118,12 +118,16 @@ class ControlModesTest : public testing::ServiceFixture {
   struct Reply {
     bool success = false;
     std::string reason;
+    std::string result;
   };
   /// set_mode and its reply.
-  Reply SetMode(const std::string& limb, const std::string& mode, std::vector<double> gains) {
+  /// Sends set_mode as request `resend_id` when given (a resend), else as a new request.
+  Reply SetMode(const std::string& limb, const std::string& mode, std::vector<double> gains,
+                std::uint64_t resend_id = 0) {
     std::string command = "set_mode", l = limb, m = mode;
     msg::Command c{};
-    c.request_id = ++request_;
+    const std::uint64_t id = resend_id > 0 ? resend_id : ++request_;
+    c.request_id = id;
     c.command = command.data();
     c.limb = l.data();
     c.mode = m.data();
@@ -134,11 +138,12 @@ class ControlModesTest : public testing::ServiceFixture {
     dds_sample_info_t info{};
     if (!SpinUntil([&] { return replies_->Take(&reply, &info) == 1; })) {
       ADD_FAILURE() << "no reply to set_mode " << limb << " " << mode;
-      return {false, "<no reply>"};
+      return {false, "<no reply>", ""};
     }
-    EXPECT_EQ(reply->request_id, request_);
+    EXPECT_EQ(reply->request_id, id);
     EXPECT_STREQ(reply->command, "set_mode");
-    return {reply->success, reply->reason != nullptr ? reply->reason : ""};
+    return {reply->success, reply->reason != nullptr ? reply->reason : "",
+            reply->result != nullptr ? reply->result : ""};
   }
 
   std::size_t Limb(const std::string& name) const {
@@ -372,6 +377,33 @@ TEST_F(ControlModesTest, BadCommandsAreRejectedAndThePreviousModeStays) {
   }
 }
 
+/// A client that got no reply resends the same request (docs/dds.md, "Resending"): the service
+/// answers with the stored reply and does not run it again.
+TEST_F(ControlModesTest, AResentRequestGetsTheStoredReplyAndDoesNotRunAgain) {
+  Start(126);
+  int k = 0;
+  Steps(&k, 2);
+  const Reply first = SetMode("right_arm", "impedance", HoldHere("right_arm", 0.3));
+  ASSERT_TRUE(first.success) << first.reason;
+  const std::uint64_t impedance_id = request_;
+  const Reply refused = SetMode("right_arm", "impedance", {1.0});
+  ASSERT_FALSE(refused.success);
+  const std::uint64_t refused_id = request_;
+  ASSERT_TRUE(SetMode("right_arm", "off", {}).success);
+  ASSERT_EQ(service_->mode(Limb("right_arm")), "off");
+
+  const Reply again = SetMode("right_arm", "impedance", HoldHere("right_arm", 0.3), impedance_id);
+  EXPECT_TRUE(again.success);
+  EXPECT_EQ(again.result, first.result);
+  EXPECT_EQ(service_->mode(Limb("right_arm")), "off") << "the resend ran the request again";
+  const Reply refused_again = SetMode("right_arm", "impedance", {1.0}, refused_id);
+  EXPECT_FALSE(refused_again.success);
+  EXPECT_EQ(refused_again.reason, refused.reason);
+  // A new request id runs.
+  EXPECT_TRUE(SetMode("right_arm", "impedance", HoldHere("right_arm", 0.3)).success);
+  EXPECT_EQ(service_->mode(Limb("right_arm")), "impedance");
+}
+
 TEST_F(ControlModesTest, StaleInputsZeroTheSetpointsAndRecoveryRestoresThem) {
   Start(122);
   int k = 0;
@@ -428,6 +460,11 @@ TEST_F(ControlModesTest, StatusReportsEachLimbsMode) {
   GoodStep(++k);  // well within the stale limit of its own arrival time
   ASSERT_TRUE(SpinUntil([&] { return service_->counters().status_published > published; }));
   ASSERT_TRUE(WaitFor([&] { return status_->Take(&status, &info) == 1; }));
+  // The fixture's participant writes every input: the service's readers have matched it.
+  ASSERT_EQ(status->inputs._length, 2 + testing::TheDefaultRobot().model.sensors().size());
+  for (std::uint32_t i = 0; i < status->inputs._length; ++i) {
+    EXPECT_GE(status->inputs._buffer[i].writers, 1) << status->inputs._buffer[i].name;
+  }
   ASSERT_EQ(status->limbs._length, config_.limbs.size());
   for (std::uint32_t l = 0; l < status->limbs._length; ++l) {
     const std::string name = status->limbs._buffer[l].name;

@@ -216,8 +216,8 @@ TEST(IdlRoundTrip, EstimatorStatus) {
   Strings limb_names({"left_arm"}), modes({"off"}), contacts({"root_link", "l_hand"});
   std::string frame;
   std::vector<msg::InputStatus> inputs{
-      {input_names.pointers[0], healths.pointers[0], 1000u, 3u, 0.0},
-      {input_names.pointers[1], healths.pointers[1], 998u, 1u, 0.0125}};
+      {input_names.pointers[0], healths.pointers[0], 1000u, 3u, 0.0, 1},
+      {input_names.pointers[1], healths.pointers[1], 998u, 1u, 0.0125, -1}};
   std::vector<msg::LimbStatus> limbs{{limb_names.pointers[0], modes.pointers[0]}};
   msg::EstimatorStatus in{};
   in.header = {{50, 60u}, frame.data()};
@@ -267,6 +267,7 @@ TEST(IdlRoundTrip, EstimatorStatus) {
     EXPECT_EQ(a.received, inputs[i].received);
     EXPECT_EQ(a.dropped, inputs[i].dropped);
     EXPECT_EQ(a.age, inputs[i].age);
+    EXPECT_EQ(a.writers, inputs[i].writers);
   }
   ASSERT_EQ(out->limbs._length, 1u);
   EXPECT_STREQ(out->limbs._buffer[0].name, "left_arm");

@@ -117,15 +117,13 @@ def main():
         fail(f"setpoints while stale: {setpoints}", serve)
 
     # A second run against the same service: its time starts again at 0 (accepted after the
-    # stale spell), and lock-step makes it repeat the first run exactly.
-    # The first sample is left out: the plant starts once *its* endpoints have matched, but
-    # DDS discovery is asymmetric, so the service's F/T readers may match the plant's writers
-    # a moment later and step 0's F/T samples miss the first, fresh service (its sensors are
-    # then "never received" at t = 0 and the estimate is withheld, all zeros).
+    # stale spell), and lock-step makes it repeat the first run exactly, step 0 included: the
+    # plant starts only once the service's status shows that its readers have matched the
+    # plant's writers (DDS discovery is asymmetric; docs/dds.md, "Lock-step protocol").
     again = run_once()
-    if len(again) != len(samples) or again[1:] != samples[1:]:
+    if len(again) != len(samples) or again != samples:
         diffs = [(a["stamp"], a["effort"], b["effort"])
-                 for a, b in zip(samples[1:], again[1:]) if a != b][:2]
+                 for a, b in zip(samples, again) if a != b][:2]
         fail(f"the second lock-step run differs ({len(samples)} vs {len(again)} samples; "
              f"first differences at {diffs})", serve)
     serve.send_signal(signal.SIGINT)

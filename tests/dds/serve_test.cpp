@@ -264,6 +264,38 @@ TEST_F(ServeTest, StaleFtSensorMarksTheEstimatesInvalid) {
   EXPECT_TRUE(service_->counters().estimates_valid);
 }
 
+/// No IMU yet: gravity's direction is unknown, so every estimate of the sample is withheld
+/// (zeros) rather than computed for a robot in free fall; the next sample with the IMU is not.
+TEST_F(ServeTest, WithoutTheImuEveryEstimateIsWithheld) {
+  Start(35);
+  const StampParts stamp = ToStamp(0.001);
+  std::string frame;
+  for (auto& w : ft_) {
+    msg::WrenchStamped m{};
+    m.header = {{stamp.sec, stamp.nanosec}, frame.data()};
+    m.wrench = {{0.0, 0.0, 1.0}, {0.0, 0.0, 0.0}};
+    ASSERT_EQ(w.Write(m), DDS_RETCODE_OK);
+  }
+  PublishJoints(stamp, names_.size(), names_.size());
+  ASSERT_TRUE(SpinUntil([&] { return service_->counters().estimates == 1; }));
+  EXPECT_FALSE(service_->counters().estimates_valid);
+  Sample<msg::JointState> tau;
+  ASSERT_TRUE(TakeOne(*tau_e_, &tau));
+  ASSERT_GT(tau->effort._length, 0u);
+  for (std::uint32_t i = 0; i < tau->effort._length; ++i) {
+    EXPECT_EQ(tau->effort._buffer[i], 0.0) << tau->name._buffer[i];
+  }
+  GoodStep(2);
+  EXPECT_TRUE(service_->counters().estimates_valid);
+  ASSERT_TRUE(TakeOne(*tau_e_, &tau));
+  double norm = 0.0;
+  for (std::uint32_t i = 0; i < tau->effort._length; ++i) {
+    norm += std::abs(tau->effort._buffer[i]);
+  }
+  // 1 N along z on the arm's sensor against the arm's weight: not in balance.
+  EXPECT_GT(norm, 1e-3);
+}
+
 TEST_F(ServeTest, CommandsGetReplies) {
   Start(34);
   GoodStep(1);

@@ -27,6 +27,7 @@ import time
 import yaml
 
 PATIENCE = 120.0  # [s] upper bound of any wait; reached only when something is broken
+RESEND = 0.5  # [s] between resends of an unanswered command
 SPEC_KEYS = {"description", "scenario", "duration", "config", "config_overrides", "commands",
              "faults", "inject", "expect"}
 # What every scenario changes in the wbe configuration (merged into config/icub.yaml, then the
@@ -209,11 +210,18 @@ def send_commands(participant, config, types, commands, log):
         msg = types.Command(request_id=i, command=c["command"], limb=c.get("limb", ""),
                             mode=c.get("mode", ""), gains=[float(x) for x in c.get("gains", [])],
                             frames=list(c.get("frames", [])), samples=int(c.get("samples", 0)))
-        writer.write(msg)
-        reply = None
+        # Resent every RESEND s until answered: discovery is asymmetric, so the first sample
+        # may reach a service whose reader has not yet matched this writer (or its reply a
+        # reader not yet matched). The service runs each (writer, request_id) once and answers
+        # a resend with the stored reply (docs/dds.md, "Commands").
+        reply, next_send = None, 0.0
         while reply is None:
-            if time.monotonic() > deadline:
+            now = time.monotonic()
+            if now > deadline:
                 raise RuntimeError(f"no reply to command {i} ({c['command']})")
+            if now >= next_send:
+                writer.write(msg)
+                next_send = now + RESEND
             for r in reader.take(N=16):
                 if isinstance(r, types.IdlStruct) and r.request_id == i:
                     reply = r
