@@ -42,7 +42,8 @@ target_sources(wbe_service PRIVATE
   dds/plant_link.cpp
   serve_command.cpp
   echo_command.cpp
-  sim_dds.cpp)
+  sim_dds.cpp
+  experiment_dds.cpp)
 target_link_libraries(wbe_service PUBLIC wbe::idl)
 
 # wbe experiment: finds config/actuators.yaml and scripts/plot_experiment.py in the source tree

@@ -16,6 +16,7 @@
 
 #include "service/config.hpp"
 #include "service/experiment_analysis.hpp"
+#include "service/experiment_rig.hpp"
 #include "wbe/core/control.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/sim/simulation.hpp"
@@ -31,21 +32,21 @@ namespace {
 using nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
-constexpr double kDt = 0.001;                   // [s] plant step and control period
+using experiment::Context;
+using experiment::kDt;
+using experiment::kHoldKd;
+using experiment::kHoldKp;
+using experiment::Rig;
+using experiment::RigSetup;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
-/// The right arm's four joints of the paper's Sec. IV (three shoulder, elbow).
-const std::vector<std::string> kArmJoints = {"r_shoulder_pitch", "r_shoulder_roll",
-                                             "r_shoulder_yaw", "r_elbow"};
+const std::vector<std::string>& kArmJoints = experiment::ArmJoints();
 /// The paper's stiffness pose q_d = [-30, 37, 6, 73] deg.
 const std::vector<double> kStiffnessPoseDeg = {-30.0, 37.0, 6.0, 73.0};
 /// The regulator's pole, the paper's choice (Sec. IV-B) [Hz].
 constexpr double kLowpassHz = 2.0;
 /// Impedance-loop rate a [1/s] of the decoupling gain (ArmControlParams, docs/experiments.md).
 constexpr double kImpedanceRate = 8.0;
-/// Gains of the plant's motor-side PD that holds every joint not under the controller.
-constexpr double kHoldKp = 40.0;  // [V/rad]
-constexpr double kHoldKd = 0.5;   // [V s/rad]
 /// Each push's data point: the mean over the last this many seconds of its plateau.
 constexpr double kPlateauAverage = 1.0;  // [s]
 
@@ -56,17 +57,14 @@ fs::path FindFile(const std::string& relative) {
   return fs::path(WBE_SOURCE_DIR) / relative;
 }
 
-/// Everything loaded once per experiment: configuration, model, actuators, estimator options.
-struct Context {
-  Config config;
-  std::unique_ptr<core::Model> model;
-  sim::ActuatorConfig actuators;
-  core::EstimatorOptions estimator;
-};
-
 Context LoadContext(const ExperimentOptions& options) {
   Context c;
-  c.config = LoadDefaultConfig();
+  c.config = options.config.empty() ? LoadDefaultConfig() : LoadConfig(options.config);
+  if (options.domain >= 0) {
+    c.config.dds.domain_id = options.domain;
+  }
+  c.dds = options.dds;
+  c.dds_timeout = options.dds_timeout;
   c.model = std::make_unique<core::Model>(
       core::Model::FromUrdfFile(ResolveModelPath(c.config), MakeModelOptions(c.config)));
   ValidateAgainstModel(c.config, *c.model);
@@ -85,60 +83,20 @@ core::LimbControlParams ArmControlParams(const Context& c, double kd_ref, double
                              lowpass_hz, kDt);
 }
 
-struct RigSetup {
-  std::string name;
-  double duration = 1.0;
-  std::uint64_t seed = 1;
-  std::vector<std::pair<std::string, double>> pose;  ///< joint -> [rad]
-  bool control_arm = false;  ///< kArmJoints under the LimbController (else held by the PD)
-  std::vector<sim::ProgramEntry> programs;
-  std::vector<sim::Push> pushes;
-  double ft_force_stddev = 0.02;    ///< [N]
-  double ft_moment_stddev = 0.001;  ///< [N m]
-};
+std::unique_ptr<Rig> MakeRig(const Context& c, const RigSetup& setup,
+                             const core::LimbControlParams* arm);
 
-/// The plant, the estimator and the controller, stepped together at 1 kHz.
-class Rig {
+/// The plant, the estimator and the controller in this process, stepped together at 1 kHz.
+class LocalRig final : public Rig {
  public:
-  Rig(const Context& c, const RigSetup& setup, const core::LimbControlParams* arm)
-      : model_(*c.model), estimator_(*c.model, c.estimator), gravity_(*c.model, kGravity) {
-    sim::Scenario s;
-    s.name = setup.name;
-    s.source = "<wbe experiment " + setup.name + ">";
-    s.duration = setup.duration;
-    s.time_step = kDt;
-    s.base = sim::Scenario::BaseMode::kFixed;
-    for (const auto& [joint, value] : setup.pose) {
-      s.initial_pose.push_back({sim::Named{joint, s.source}, value});
-    }
-    s.pd.enabled = true;
-    s.pd.kp = kHoldKp;
-    s.pd.kd = kHoldKd;
-    s.pd.gravity_feedforward = false;  // the rig adds g(q) at the current q itself
-    controlled_.assign(model_.nq(), false);
-    if (setup.control_arm) {
-      for (const std::string& j : kArmJoints) {
-        controlled_[model_.JointIndexOf(j)] = true;
-      }
-    }
-    for (int j = 0; j < model_.nq(); ++j) {
-      if (!controlled_[j]) {
-        s.pd.joints.push_back({model_.joints()[j].name, s.source});
-      }
-    }
-    s.voltages = setup.programs;
-    s.pushes = setup.pushes;
-    s.sensors.seed = setup.seed;
-    s.sensors.ft = sim::NoiseSpec::Ideal(6);
-    s.sensors.ft.stddev << setup.ft_force_stddev, setup.ft_force_stddev, setup.ft_force_stddev,
-        setup.ft_moment_stddev, setup.ft_moment_stddev, setup.ft_moment_stddev;
-    sim_ = std::make_unique<sim::Simulation>(model_, s, &c.actuators);
+  LocalRig(const Context& c, const RigSetup& setup, const core::LimbControlParams* arm)
+      : model_(*c.model),
+        estimator_(*c.model, c.estimator),
+        sim_(std::make_unique<sim::Simulation>(model_, experiment::RigScenario(model_, setup),
+                                               &c.actuators)),
+        hold_ff_(model_, setup, *sim_->actuators()) {
     const sim::Actuators& act = *sim_->actuators();
-    nm_ = act.nmotors();
-    u_ = core::VecX::Zero(nm_);
-    u_ff_ = core::VecX::Zero(nm_);
-    g_ = core::VecX::Zero(model_.nq());
-    g_held_ = core::VecX::Zero(model_.nq());
+    u_ = core::VecX::Zero(act.nmotors());
     hold_ = core::VecX::Zero(model_.nq());
     in_ = estimator_.MakeInput();
     out_ = estimator_.MakeOutput();
@@ -156,25 +114,26 @@ class Rig {
       }
       u_arm_ = core::VecX::Zero(arm_->size());
     }
-    // The first step's voltages: hold the initial pose (g(q0) at stall).
-    core::VecX q0 = core::VecX::Zero(model_.nq());
-    for (const auto& [joint, value] : setup.pose) {
-      q0[model_.JointIndexOf(joint)] = value;
-    }
-    if (gravity_.Compute(q0, g_) != core::Status::kOk) {
-      throw std::runtime_error("experiment: cannot compute gravity torques at the initial pose");
-    }
-    act.JointTorqueToVoltage(g_, u_);
-    (void)sim_->SetMotorVoltages(u_);
+    (void)sim_->SetMotorVoltages(hold_ff_.Initial(setup));
   }
 
-  [[nodiscard]] core::LimbController* arm() { return arm_.get(); }
-  [[nodiscard]] const sim::Simulation& sim() const { return *sim_; }
-  [[nodiscard]] const core::EstimatorOutput& estimate() const { return out_; }
-  [[nodiscard]] const core::VecX& arm_voltage() const { return u_arm_; }
+  const sim::Simulation& sim() const override { return *sim_; }
+  const core::VecX& external_torques() const override { return out_.external_joint_torques; }
+  const core::VecX& joint_torques() const override { return out_.joint_torques; }
+  const core::VecX& tau_desired() const override { return arm_->tau_desired(); }
+  bool over_dds() const override { return false; }
 
-  /// One cycle: plant step, then the estimate and the voltages for the next step.
-  void Step() {
+  void SetImpedance(const std::vector<double>& kd, const std::vector<double>& qd) override {
+    if (!arm_) {
+      throw std::logic_error("experiment rig: SetImpedance without control_arm");
+    }
+    const core::CommandReply reply = arm_->SetImpedance(kd, qd);
+    if (!reply.accepted) {
+      throw std::runtime_error("experiment: impedance command rejected: " + reply.message);
+    }
+  }
+
+  void Step() override {
     core::Status status = sim_->Step();
     if (status != core::Status::kOk) {
       Fail("plant step", status);
@@ -193,21 +152,13 @@ class Rig {
     if (status != core::Status::kOk) {
       Fail("estimator", status);
     }
-    status = gravity_.Compute(s.q, g_);
-    if (status != core::Status::kOk) {
-      Fail("gravity compensation", status);
-    }
-    for (int j = 0; j < model_.nq(); ++j) {
-      g_held_[j] = controlled_[j] ? 0.0 : g_[j];
-    }
-    sim_->actuators()->JointTorqueToVoltage(g_held_, u_ff_);
-    u_ = u_ff_;
+    u_ = hold_ff_.Compute(s.q, s.t);
     if (arm_) {
       // Load-holding feed-forward: the plant's gears are back-drivable (friction only), the
       // iCub's are not; the stall torque of g(q) - tau_ext makes the motors hold the arm's
       // static load as the iCub's gearbox does, so eq. (10) only moves the arm (see
-      // docs/experiments.md, "How the arm is held").
-      hold_ = g_ - out_.external_joint_torques;
+      // docs/experiments.md, "How the arm is held"). `wbe serve` does the same.
+      hold_ = hold_ff_.g() - out_.external_joint_torques;
       status = arm_->Update(s.q, out_.external_joint_torques, hold_, u_arm_);
       if (status != core::Status::kOk) {
         Fail("arm controller", status);
@@ -223,8 +174,6 @@ class Rig {
   }
 
  private:
-  inline static const core::Vec3 kGravity = core::Vec3(0.0, 0.0, -9.81);
-
   [[noreturn]] void Fail(const char* what, core::Status status) const {
     throw std::runtime_error("experiment '" + sim_->scenario().name + "': " + what +
                              " failed at t = " + std::to_string(sim_->sample().t) +
@@ -233,16 +182,110 @@ class Rig {
 
   const core::Model& model_;
   core::Estimator estimator_;
-  core::GravityCompensation gravity_;
   std::unique_ptr<sim::Simulation> sim_;
+  experiment::HoldFeedForward hold_ff_;
   std::unique_ptr<core::LimbController> arm_;
   std::vector<int> arm_motor_;
-  std::vector<bool> controlled_;
-  int nm_ = 0;
-  core::VecX u_, u_ff_, g_, g_held_, hold_, u_arm_;
+  core::VecX u_, hold_, u_arm_;
   core::EstimatorInput in_;
   core::EstimatorOutput out_;
 };
+
+}  // namespace
+
+namespace experiment {
+
+const std::vector<std::string>& ArmJoints() {
+  static const std::vector<std::string> joints = {"r_shoulder_pitch", "r_shoulder_roll",
+                                                  "r_shoulder_yaw", "r_elbow"};
+  return joints;
+}
+
+sim::Scenario RigScenario(const core::Model& model, const RigSetup& setup) {
+  sim::Scenario s;
+  s.name = setup.name;
+  s.source = "<wbe experiment " + setup.name + ">";
+  s.duration = setup.duration;
+  s.time_step = kDt;
+  s.base = sim::Scenario::BaseMode::kFixed;
+  for (const auto& [joint, value] : setup.pose) {
+    s.initial_pose.push_back({sim::Named{joint, s.source}, value});
+  }
+  s.pd.enabled = true;
+  s.pd.kp = kHoldKp;
+  s.pd.kd = kHoldKd;
+  s.pd.gravity_feedforward = false;  // the rig adds g(q) at the current q itself
+  const std::vector<std::string>& arm = ArmJoints();
+  for (const core::Joint& j : model.joints()) {
+    if (!setup.control_arm || std::find(arm.begin(), arm.end(), j.name) == arm.end()) {
+      s.pd.joints.push_back({j.name, s.source});
+    }
+  }
+  s.voltages = setup.programs;
+  s.pushes = setup.pushes;
+  s.sensors.seed = setup.seed;
+  s.sensors.ft = sim::NoiseSpec::Ideal(6);
+  s.sensors.ft.stddev << setup.ft_force_stddev, setup.ft_force_stddev, setup.ft_force_stddev,
+      setup.ft_moment_stddev, setup.ft_moment_stddev, setup.ft_moment_stddev;
+  return s;
+}
+
+HoldFeedForward::HoldFeedForward(const core::Model& model, const RigSetup& setup,
+                                 const sim::Actuators& act)
+    : model_(model),
+      act_(act),
+      gravity_(model, core::Vec3(0.0, 0.0, -9.81)),
+      controlled_(model.nq(), false),
+      g_(core::VecX::Zero(model.nq())),
+      g_held_(core::VecX::Zero(model.nq())),
+      u_(core::VecX::Zero(act.nmotors())) {
+  if (setup.control_arm) {
+    for (const std::string& j : ArmJoints()) {
+      controlled_[model.JointIndexOf(j)] = true;
+    }
+  }
+}
+
+const core::VecX& HoldFeedForward::Initial(const RigSetup& setup) {
+  core::VecX q0 = core::VecX::Zero(model_.nq());
+  for (const auto& [joint, value] : setup.pose) {
+    q0[model_.JointIndexOf(joint)] = value;
+  }
+  if (gravity_.Compute(q0, g_) != core::Status::kOk) {
+    throw std::runtime_error("experiment '" + setup.name +
+                             "': cannot compute gravity torques at the initial pose");
+  }
+  act_.JointTorqueToVoltage(g_, u_);
+  return u_;
+}
+
+const core::VecX& HoldFeedForward::Compute(const core::VecX& q, double t) {
+  if (gravity_.Compute(q, g_) != core::Status::kOk) {
+    throw std::runtime_error("experiment: gravity compensation failed at t = " +
+                             std::to_string(t) + " s");
+  }
+  for (int j = 0; j < model_.nq(); ++j) {
+    g_held_[j] = controlled_[j] ? 0.0 : g_[j];
+  }
+  act_.JointTorqueToVoltage(g_held_, u_);
+  return u_;
+}
+
+std::unique_ptr<Rig> MakeLocalRig(const Context& c, const RigSetup& setup,
+                                  const core::LimbControlParams* arm) {
+  return std::make_unique<LocalRig>(c, setup, arm);
+}
+
+}  // namespace experiment
+
+namespace {
+
+/// The rig the options ask for: in-process, or over DDS against `wbe serve`.
+std::unique_ptr<Rig> MakeRig(const Context& c, const RigSetup& setup,
+                             const core::LimbControlParams* arm) {
+  return c.dds ? experiment::MakeDdsRig(c, setup, c.dds_timeout)
+               : experiment::MakeLocalRig(c, setup, arm);
+}
 
 // --- output helpers --------------------------------------------------------------------------
 
@@ -298,7 +341,8 @@ Trial RunChirp(const Context& c, std::uint64_t seed, double chirp_s, int segment
   chirp.program.start = 0.5;
   chirp.program.duration = chirp_s;
   setup.programs.push_back(chirp);
-  Rig rig(c, setup, nullptr);
+  const std::unique_ptr<Rig> rig_owner = MakeRig(c, setup, nullptr);
+  Rig& rig = *rig_owner;
 
   const core::JointIndex elbow = model.JointIndexOf("r_elbow");
   const int motor = rig.sim().actuators()->FindMotor("r_elbow");
@@ -324,6 +368,15 @@ Trial RunChirp(const Context& c, std::uint64_t seed, double chirp_s, int segment
     if (s.t < 0.5) {
       continue;
     }
+    trial.t.push_back(s.t);
+    trial.u.push_back(s.voltage[motor]);
+    trial.tau_truth.push_back(rig.sim().truth().tau[elbow]);
+    if (rig.over_dds()) {
+      // Over DDS: the service's torque at r_elbow (its joint_torques topic), the torque the
+      // joint transmits by the model and the sensors (docs/experiments.md, "Over DDS").
+      trial.tau.push_back(rig.joint_torques()[elbow]);
+      continue;
+    }
     // Eq. (12): tau = J_e^T T_e^b H_s^e F_s with F_s the wrench the upper arm exerts on the
     // distal part (minus the child-to-parent reading), moved to the hand, in base axes.
     (void)core::ForwardKinematics(model, &data, s.q);
@@ -334,10 +387,7 @@ Trial RunChirp(const Context& c, std::uint64_t seed, double chirp_s, int segment
     W_hand.head<3>() = W_base.head<3>();
     W_hand.tail<3>() = W_base.tail<3>() - X_base_h.p.cross(W_base.head<3>());
     (void)core::FrameJacobian(model, data, *hand, core::JacobianFrame::kBaseAligned, J);
-    trial.t.push_back(s.t);
-    trial.u.push_back(s.voltage[motor]);
     trial.tau.push_back(J.col(elbow).dot(W_hand));
-    trial.tau_truth.push_back(rig.sim().truth().tau[elbow]);
   }
   trial.P = EstimateTransfer(trial.u, trial.tau, kDt, segment);
   return trial;
@@ -403,7 +453,8 @@ ordered_json IdentifyElbow(const Context& c, const ExperimentOptions& o) {
   ordered_json summary;
   summary["experiment"] = "identify_elbow";
   summary["input"] = "r_elbow motor voltage, chirp 1 -> 13 Hz, 1 V";
-  summary["output"] = "r_elbow torque by eq. (12) from r_arm_ft (F_i = 0)";
+  summary["output"] = c.dds ? "r_elbow joint torque from wbe serve (its joint_torques topic)"
+                            : "r_elbow torque by eq. (12) from r_arm_ft (F_i = 0)";
   summary["chirp_s"] = chirp_s;
   summary["segment_samples"] = segment;
   summary["frequency_resolution_hz"] = 1.0 / (segment * kDt);
@@ -562,15 +613,13 @@ ImpedanceRun RunImpedance(const Context& c, double kd, int pushes, double hold, 
   }
   setup.duration = t0;
   const core::LimbControlParams params = ArmControlParams(c, kd, kLowpassHz);
-  Rig rig(c, setup, &params);
+  const std::unique_ptr<Rig> rig_owner = MakeRig(c, setup, &params);
+  Rig& rig = *rig_owner;
   std::vector<double> qd(kArmJoints.size()), kds(kArmJoints.size(), kd);
   for (std::size_t i = 0; i < qd.size(); ++i) {
     qd[i] = kStiffnessPoseDeg[i] * kDeg;
   }
-  const core::CommandReply reply = rig.arm()->SetImpedance(kds, qd);
-  if (!reply.accepted) {
-    throw std::runtime_error("experiment: impedance command rejected: " + reply.message);
-  }
+  rig.SetImpedance(kds, qd);
   const core::Model& model = *c.model;
   const int n = static_cast<int>(kArmJoints.size());
   std::vector<core::JointIndex> joints;
@@ -592,12 +641,12 @@ ImpedanceRun RunImpedance(const Context& c, double kd, int pushes, double hold, 
   while (!rig.sim().done()) {
     rig.Step();
     const sim::SimSample& s = rig.sim().sample();
-    const core::VecX& tau_e = rig.estimate().external_joint_torques;
+    const core::VecX& tau_e = rig.external_torques();
     const core::VecX& tau_true = rig.sim().truth().tau_external;
     if (log && s.step % 5 == 0) {
       run.t.push_back(s.t);
       for (int i = 0; i < n; ++i) {
-        run.tau_d[i].push_back(rig.arm()->tau_desired()[i]);
+        run.tau_d[i].push_back(rig.tau_desired()[i]);
         run.tau_est[i].push_back(tau_e[joints[i]]);
         run.tau_truth[i].push_back(tau_true[joints[i]]);
         run.q[i].push_back(s.q[joints[i]]);
@@ -628,7 +677,8 @@ ImpedanceRun RunImpedance(const Context& c, double kd, int pushes, double hold, 
 
 ordered_json TorqueTracking(const Context& c, const ExperimentOptions& o) {
   const double kd = 0.6;
-  const ImpedanceRun run = RunImpedance(c, kd, o.quick ? 3 : 8, o.quick ? 1.5 : 2.0, true, 1);
+  const int pushes = o.pushes > 0 ? o.pushes : (o.quick ? 3 : 8);
+  const ImpedanceRun run = RunImpedance(c, kd, pushes, o.quick ? 1.5 : 2.0, true, 1);
   std::ofstream f = OpenCsv(o.out / "torque_tracking.csv");
   f << "t_s";
   for (const std::string& j : kArmJoints) {
@@ -671,7 +721,7 @@ ordered_json Stiffness(const Context& c, const ExperimentOptions& o) {
   if (kds.empty()) {
     kds = o.quick ? std::vector<double>{0.3} : std::vector<double>{0.1, 0.3, 0.6};
   }
-  const int pushes = o.quick ? 8 : 10;
+  const int pushes = o.pushes > 0 ? o.pushes : (o.quick ? 8 : 10);
   const double hold = o.quick ? 5.0 : 6.0;
   std::ofstream points = OpenCsv(o.out / "stiffness_points.csv");
   points << "kd_nm_per_rad,push,joint,displacement_rad,tau_ext_nm,tau_ext_truth_nm\n";
@@ -883,6 +933,10 @@ ordered_json RunExperiment(const ExperimentOptions& options) {
     summary = Stiffness(context, options);
   }
   summary["quick"] = options.quick;
+  summary["transport"] = options.dds ? "dds" : "in-process";
+  if (options.dds) {
+    summary["dds_domain"] = context.config.dds.domain_id;
+  }
   WriteSummary(options.out, summary);
   if (options.plot) {
     Plot(options);

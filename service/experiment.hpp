@@ -27,7 +27,14 @@ struct ExperimentOptions {
   std::string actuators;       ///< actuator YAML; empty = config/actuators.yaml (cwd, then source)
   int seeds = 3;               ///< identification trials (noise seeds 1..seeds)
   std::vector<double> stiffness;  ///< k_d values [N m/rad]; empty = {0.1, 0.3, 0.6} (quick {0.3})
+  int pushes = 0;  ///< stiffness, torque_tracking: pushes per run; 0 = default (10/8, quick 8/3)
   std::string python;          ///< interpreter for the plots; empty = auto
+  /// Over DDS: the plant here, lock-step, against a running `wbe serve` that estimates and
+  /// runs the controller (docs/experiments.md, "Over DDS").
+  bool dds = false;
+  std::string config;          ///< wbe configuration (its dds section and limbs); empty: default
+  int domain = -1;             ///< >= 0 overrides dds.domain_id
+  double dds_timeout = 10.0;   ///< [s] to wait for the service (discovery, each step)
 };
 
 /// The experiment names, in documentation order.

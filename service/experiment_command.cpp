@@ -30,7 +30,20 @@ void AddExperimentCommand(CLI::App& app) {
       ->check(CLI::Range(1, 20));
   cmd->add_option("--kd", options->stiffness, "stiffness: the k_d values [N m/rad]")
       ->check(CLI::Range(0.01, 5.0));
+  cmd->add_option("--pushes", options->pushes,
+                  "stiffness, torque_tracking: pushes per run (default 10 and 8; --quick 8 and 3)")
+      ->check(CLI::Range(3, 100));
   cmd->add_option("--python", options->python, "Python interpreter with matplotlib for plots");
+  cmd->add_flag("--dds", options->dds,
+                "Run over DDS against a running `wbe serve` (the plant here, lock-step; the "
+                "service estimates and runs the controller)");
+  cmd->add_option("--config", options->config,
+                  "wbe configuration, as given to wbe serve (default: the embedded one)");
+  cmd->add_option("--domain", options->domain, "--dds: DDS domain id (overrides the config)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_option("--dds-timeout", options->dds_timeout,
+                  "--dds: seconds to wait for wbe serve (discovery, each step)")
+      ->check(CLI::Range(0.1, 600.0));
   cmd->callback([options] {
     const auto summary = RunExperiment(*options);
     std::cout << "wbe experiment " << options->name << ": wrote " << options->out.string()

@@ -108,10 +108,12 @@ void PlantLink::WaitForService(double timeout) {
   Reader<msg::EstimatorStatus> status_reader(participant_, topics_.status, StatusQos());
   Sample<msg::EstimatorStatus> status;
   std::vector<std::string> missing = fed_inputs_;
+  bool busy = false;
   auto theirs = [&] {
     dds_sample_info_t info{};
     while (status_reader.Take(&status, &info) == 1) {
       missing.clear();
+      busy = !status->inputs_stale;
       for (const std::string& name : fed_inputs_) {
         bool matched = false;
         for (std::uint32_t i = 0; i < status->inputs._length; ++i) {
@@ -125,11 +127,18 @@ void PlantLink::WaitForService(double timeout) {
         }
       }
     }
-    return missing.empty();
+    return missing.empty() && !busy;
   };
   const double left =
       timeout - std::chrono::duration<double>(SteadyClock::now() - start).count();
   if (!WaitUntil(theirs, std::max(left, 0.0))) {
+    if (missing.empty() && busy) {
+      throw std::runtime_error("wbe serve on domain " +
+                               std::to_string(participant_.domain_id()) +
+                               " is still receiving joint states (another plant or robot on " +
+                               topics_.joint_states + "?) after " + std::to_string(timeout) +
+                               " s; a run starts on an idle service");
+    }
     std::string names;
     for (const std::string& m : missing) {
       names += (names.empty() ? "" : ", ") + m;

@@ -39,8 +39,10 @@ class PlantLink {
   /// directions: our writers and readers matched (our view), and the service's status reports
   /// at least one matched writer on each input this plant feeds (its view). Discovery is
   /// asymmetric: without the second half, step 0's samples can reach a service whose readers
-  /// have not yet matched us, and a lock-step run would not repeat. Throws naming the topics
-  /// still unmatched after `timeout` [s].
+  /// have not yet matched us, and a lock-step run would not repeat. The service must also be
+  /// idle (inputs_stale: no joint state for dds.stale_periods), so that this run's time, which
+  /// starts again at 0, is taken as a restart. Throws naming the topics still unmatched (or
+  /// the busy service) after `timeout` [s].
   void WaitForService(double timeout);
 
   /// Cycle: publishes the IMU, then every F/T sensor (unless `publish_ft` is false: a dropout),

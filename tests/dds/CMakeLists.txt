@@ -1,5 +1,5 @@
 # dds_test: the IDL round trip, the conversions and the DDS service (loopback only; every test
-# has its own domain id, 10..59; control_modes_test 120..139). The Python client test runs docs/examples with the PyPI
+# has its own domain id, 10..59; control_modes_test 120..139). The Python client test (40) runs docs/examples with the PyPI
 # cyclonedds package from .deps/python (scripts/setup.sh).
 add_executable(dds_test
   cli_test.cpp
@@ -28,3 +28,11 @@ add_test(NAME dds.python_client
 set_tests_properties(dds.python_client PROPERTIES
   ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
   TIMEOUT 300)
+
+# `wbe experiment --dds` against `wbe serve` (domain 41): identify_elbow and a short stiffness
+# run, each compared with the paper's target and with the same run in-process.
+add_test(NAME dds.experiment_over_dds
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/experiment_dds_test.py
+          $<TARGET_FILE:wbe> 41)
+set_tests_properties(dds.experiment_over_dds PROPERTIES
+  ENVIRONMENT "${WBE_DDS_LOOPBACK}" TIMEOUT 900 LABELS control)
