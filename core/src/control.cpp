@@ -358,4 +358,13 @@ Status GravityCompensation::Compute(const Eigen::Ref<const VecX>& q, Eigen::Ref<
   return Rnea(*model_, &data_, q, zero_, zero_, base_, {}, tau);
 }
 
+Status GravityCompensation::Compute(const Eigen::Ref<const VecX>& q, const Vec3& gravity_base,
+                                    Eigen::Ref<VecX> tau) {
+  if (!gravity_base.allFinite()) {
+    return Status::kNonFinite;
+  }
+  sample_base_ = BaseMotion::Fixed(gravity_base);
+  return Rnea(*model_, &data_, q, zero_, zero_, sample_base_, {}, tau);
+}
+
 }  // namespace wbe::core

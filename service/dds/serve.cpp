@@ -525,7 +525,10 @@ struct Service::Impl {
     if (!any) {
       return;
     }
-    const bool have_g = gravity.Compute(in.q, g) == core::Status::kOk;
+    // g(q) for the gravity the IMU measures (minus the base's proper acceleration, base
+    // coordinates): the static load follows a tilted or accelerating base.
+    const bool have_g =
+        gravity.Compute(in.q, -out.base.proper_acceleration, g) == core::Status::kOk;
     if (have_g) {
       hold.noalias() = g - out.external_joint_torques;
     } else {

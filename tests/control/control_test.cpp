@@ -381,6 +381,47 @@ TEST(Commands, SetupErrorsNameTheField) {
   expect_error(p, "lowpass_hz");
 }
 
+// --- gravity compensation following the IMU -----------------------------------------------
+
+/// g(q) for a per-sample gravity: the constructor's gravity gives the same torques; a tilted
+/// gravity gives what a compensator built for it gives; g(q) is linear in the gravity vector;
+/// a non-finite gravity is refused and leaves tau untouched.
+TEST(Gravity, PerSampleGravityMatchesTheSetupGravityAndIsLinear) {
+  const Model& model = Icub();
+  VecX q = VecX::Zero(model.nq());
+  for (int j = 0; j < model.nq(); ++j) {
+    q[j] = 0.1 + 0.05 * j;  // every joint away from zero, so every joint carries a load
+  }
+  const Vec3 upright(0, 0, -9.81);
+  const Vec3 tilted = Eigen::AngleAxisd(0.3, Vec3(1, 0, 0).normalized()) *
+                      Eigen::AngleAxisd(-0.2, Vec3(0, 1, 0)) * upright;
+  GravityCompensation fixed_upright(model, upright), fixed_tilted(model, tilted);
+  GravityCompensation per_sample(model, upright);
+  VecX a(model.nq()), b(model.nq()), c(model.nq()), d(model.nq());
+  ASSERT_EQ(fixed_upright.Compute(q, a), Status::kOk);
+  ASSERT_EQ(per_sample.Compute(q, upright, b), Status::kOk);
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-12);
+  ASSERT_EQ(fixed_tilted.Compute(q, a), Status::kOk);
+  ASSERT_EQ(per_sample.Compute(q, tilted, b), Status::kOk);
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-12);
+  ASSERT_EQ(per_sample.Compute(q, upright, c), Status::kOk);
+  EXPECT_GT((b - c).cwiseAbs().maxCoeff(), 1e-3) << "a tilted gravity gives other torques";
+  // Linear in gravity: g(q; x) + g(q; y) = g(q; x + y).
+  const Vec3 x(1.5, -2.0, 0.5), y(-0.5, 3.0, -8.0);
+  ASSERT_EQ(per_sample.Compute(q, x, a), Status::kOk);
+  ASSERT_EQ(per_sample.Compute(q, y, b), Status::kOk);
+  ASSERT_EQ(per_sample.Compute(q, x + y, c), Status::kOk);
+  EXPECT_LT((a + b - c).cwiseAbs().maxCoeff(), 1e-9);
+  // The setup's gravity is unchanged by per-sample calls.
+  ASSERT_EQ(per_sample.Compute(q, d), Status::kOk);
+  ASSERT_EQ(fixed_upright.Compute(q, a), Status::kOk);
+  EXPECT_LT((a - d).cwiseAbs().maxCoeff(), 1e-12);
+  // Non-finite gravity.
+  d.setConstant(7.0);
+  EXPECT_EQ(per_sample.Compute(q, Vec3(0, NAN, -9.81), d), Status::kNonFinite);
+  EXPECT_EQ(d, VecX::Constant(model.nq(), 7.0));
+}
+
 // --- real-time safety: Update allocates nothing ----------------------------------------------
 
 TEST(Regulator, UpdateDoesNotAllocate) {
@@ -398,6 +439,7 @@ TEST(Regulator, UpdateDoesNotAllocate) {
     for (int n = 0; n < 10; ++n) {
       a = c.Update(s.q, s.tau_ext, s.tau_ff, u);
       b = gravity.Compute(s.q, g);
+      b = b == Status::kOk ? gravity.Compute(s.q, Vec3(0.5, 0, -9.8), g) : b;
     }
   });
   EXPECT_EQ(allocations, 0);

@@ -178,14 +178,20 @@ class GravityCompensation {
  public:
   /// Setup: gravity_base is g in base-link coordinates, e.g. [0, 0, -9.81] [m/s^2].
   GravityCompensation(const Model& model, const Vec3& gravity_base);
-  /// Cycle: tau (nq) = g(q) [N m].
+  /// Cycle: tau (nq) = g(q) [N m] for the setup's gravity.
   [[nodiscard]] Status Compute(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX> tau);
+  /// Cycle: tau (nq) = g(q) [N m] for gravity_base [m/s^2] in base coordinates this sample,
+  /// e.g. minus the base's proper acceleration from the IMU (the static load in the base's
+  /// frame of reference, so it follows a tilted base). Non-finite gravity_base: kNonFinite,
+  /// tau untouched.
+  [[nodiscard]] Status Compute(const Eigen::Ref<const VecX>& q, const Vec3& gravity_base,
+                               Eigen::Ref<VecX> tau);
 
  private:
   const Model* model_;
   Data data_;
   VecX zero_;
-  BaseMotion base_;
+  BaseMotion base_, sample_base_;
 };
 
 }  // namespace wbe::core
