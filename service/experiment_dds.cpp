@@ -89,7 +89,7 @@ class DdsRig final : public Rig {
     for (const auto& [joint, value] : setup.pose) {
       pose_.emplace_back(model_.JointIndexOf(joint), value);
     }
-    const bool ours = WaitFor(
+    const bool ours = dds::PollUntil(
         [&] {
           return tau_reader_.matched() > 0 && torque_reader_.matched() > 0 &&
                  command_writer_.matched() > 0 && reply_reader_.matched() > 0;
@@ -200,18 +200,6 @@ class DdsRig final : public Rig {
     return q;
   }
 
-  template <class F>
-  static bool WaitFor(F ready, double timeout) {
-    const auto end = SteadyClock::now() + std::chrono::duration<double>(timeout);
-    while (!ready()) {
-      if (SteadyClock::now() > end) {
-        return false;
-      }
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    return true;
-  }
-
   double PoseOf(core::JointIndex j) const {
     for (const auto& [joint, value] : pose_) {
       if (joint == j) {
@@ -233,7 +221,7 @@ class DdsRig final : public Rig {
   bool TakeEstimates(dds::StampParts stamp) {
     bool have_tau = false, have_torques = false;
     dds_sample_info_t info{};
-    return WaitFor(
+    return dds::PollUntil(
         [&] {
           while (!have_tau && tau_reader_.Take(&tau_sample_, &info) == 1) {
             if (SameStamp(tau_sample_->header.stamp, stamp) &&

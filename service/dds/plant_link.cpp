@@ -14,18 +14,6 @@ namespace {
 
 using SteadyClock = std::chrono::steady_clock;
 
-template <class F>
-bool WaitUntil(F ready, double timeout) {
-  const auto end = SteadyClock::now() + std::chrono::duration<double>(timeout);
-  while (!ready()) {
-    if (SteadyClock::now() > end) {
-      return false;
-    }
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
-  }
-  return true;
-}
-
 QosSpec PlantOutputQos(const DdsConfig& dds) {
   QosSpec q;  // reliable, keep-last: matches reliable and best-effort readers
   q.depth = std::max(dds.history_depth, 16);
@@ -99,7 +87,7 @@ void PlantLink::WaitForService(double timeout) {
     return ok;
   };
   const auto start = SteadyClock::now();
-  if (!WaitUntil(ours, timeout)) {
+  if (!PollUntil(ours, timeout)) {
     throw std::runtime_error("no wbe serve on domain " + std::to_string(participant_.domain_id()) +
                              " within " + std::to_string(timeout) + " s (topics " +
                              topics_.joint_states + ", " + topics_.setpoints_done + ")");
@@ -131,7 +119,7 @@ void PlantLink::WaitForService(double timeout) {
   };
   const double left =
       timeout - std::chrono::duration<double>(SteadyClock::now() - start).count();
-  if (!WaitUntil(theirs, std::max(left, 0.0))) {
+  if (!PollUntil(theirs, std::max(left, 0.0))) {
     if (missing.empty() && busy) {
       throw std::runtime_error("wbe serve on domain " +
                                std::to_string(participant_.domain_id()) +
@@ -175,7 +163,7 @@ void PlantLink::Publish(const sim::SimSample& s, bool publish_ft) {
 bool PlantLink::WaitAnswer(StampParts stamp, double timeout) {
   dds_sample_info_t info{};
   bool answered = false;
-  return WaitUntil(
+  return PollUntil(
       [&] {
         while (done_reader_.Take(&done_sample_, &info) == 1) {
           answered = answered || (done_sample_->stamp.sec == stamp.sec &&

@@ -8,9 +8,11 @@
 /// Cycle: Publish, WaitAnswer and DrainSetpoints reuse preallocated messages (WaitAnswer
 /// sleeps in 200 us slices).
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "service/config.hpp"
@@ -24,6 +26,20 @@ struct SimSample;
 }
 
 namespace wbe::service::dds {
+
+/// Polls `ready()` every 200 us until it is true (returns true) or `timeout` [s] has passed
+/// (returns false).
+template <class F>
+bool PollUntil(F ready, double timeout) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+  while (!ready()) {
+    if (std::chrono::steady_clock::now() > end) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  return true;
+}
 
 class PlantLink {
  public:
