@@ -262,6 +262,10 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_flag("--lockstep", dds->lockstep,
                 "With --dds: wait for the setpoints answering step k before step k+1")
       ->needs(dds_flag);
+  cmd->add_option("--lockstep-timeout", dds->lockstep_timeout,
+                  "With --lockstep: seconds to wait for wbe serve (discovery, each step)")
+      ->check(CLI::Range(0.1, 600.0))
+      ->needs(dds_flag);
   cmd->add_option("--config", dds->config, "With --dds: the wbe configuration (dds section)")
       ->needs(dds_flag);
   cmd->add_option("--domain", dds->domain, "With --dds: DDS domain id (overrides dds.domain_id)")

@@ -38,6 +38,23 @@ TEST(DdsCli, EchoTimesOutWithStatusOneWhenNothingArrives) {
   EXPECT_NE(run.err.find("0 samples"), std::string::npos) << run.err;
 }
 
+/// Lock-step without a service: a clear error naming the domain and the topics, exit 2.
+TEST(DdsCli, LockStepAndExperimentOverDdsWithoutAServiceSayWhatIsMissing) {
+  const std::string scenario = ShellQuote(std::string(WBE_SOURCE_DIR) +
+                                          "/config/scenarios/static_pose.yaml");
+  auto run = RunCommand(Wbe("sim --dds --lockstep --lockstep-timeout 0.5 --domain 51 "
+                            "--scenario " + scenario));
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("no wbe serve on domain 51"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("rt/icub/joint_states"), std::string::npos) << run.err;
+  const std::string out = ::testing::TempDir() + "/wbe_experiment_no_service";
+  run = RunCommand(Wbe("experiment stiffness --quick --no-plot --dds --dds-timeout 0.5 "
+                       "--domain 52 --out " + ShellQuote(out)));
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("no wbe serve on domain 52"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("rt/wbe/command"), std::string::npos) << run.err;
+}
+
 TEST(DdsCli, SimDdsFlagsNeedDdsAndLogStillRequiredWithout) {
   const std::string scenario = ShellQuote(std::string(WBE_SOURCE_DIR) +
                                           "/config/scenarios/static_pose.yaml");
