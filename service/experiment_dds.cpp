@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "service/dds/dds.hpp"
@@ -117,7 +118,7 @@ class DdsRig final : public Rig {
     // Leave the service as found: the arm's mode off (best effort: never throws).
     try {
       if (impedance_) {
-        SetMode("off", {});
+        SetMode("off", {}, std::min(timeout_, 1.0));
       }
     } catch (...) {
     }
@@ -173,8 +174,9 @@ class DdsRig final : public Rig {
            torque_reader_.topic_name() + " for this step within " + std::to_string(timeout_) +
            " s (was the estimate rejected? see wbe serve's log)");
     }
+    // The service's law, eq. (11) in wbe's sign (docs/experiments.md): tau_d = K_d (q - q_d).
     for (std::size_t a = 0; a < arm_joints_.size() && impedance_; ++a) {
-      tau_d_[static_cast<Eigen::Index>(a)] = -kd_[a] * (s.q[arm_joints_[a]] - qd_[a]);
+      tau_d_[static_cast<Eigen::Index>(a)] = kd_[a] * (s.q[arm_joints_[a]] - qd_[a]);
     }
     // The rig's own holding of the joints not under test, plus the service's setpoints for
     // the joints under test (joint-space voltages T^T u, mapped back to the motors).
@@ -249,6 +251,9 @@ class DdsRig final : public Rig {
   /// set_mode on the arm's limb; resent every kResendPeriod until answered. Throws with the
   /// service's reason when refused, or when no reply comes within the timeout.
   void SetMode(const std::string& mode, std::vector<double> gains) {
+    SetMode(mode, std::move(gains), timeout_);
+  }
+  void SetMode(const std::string& mode, std::vector<double> gains, double timeout) {
     std::string command = "set_mode", limb = config_.limbs[limb_].name, m = mode;
     dds::msg::Command c{};
     c.request_id = ++request_id_;
@@ -257,14 +262,14 @@ class DdsRig final : public Rig {
     c.mode = m.data();
     c.gains = {static_cast<std::uint32_t>(gains.size()), static_cast<std::uint32_t>(gains.size()),
                gains.data(), false};
-    const auto end = SteadyClock::now() + std::chrono::duration<double>(timeout_);
+    const auto end = SteadyClock::now() + std::chrono::duration<double>(timeout);
     auto next_send = SteadyClock::now();
     dds_sample_info_t info{};
     for (;;) {
       const auto now = SteadyClock::now();
       if (now > end) {
         throw std::runtime_error("wbe experiment --dds: no reply from wbe serve to set_mode " +
-                                 limb + " " + mode + " within " + std::to_string(timeout_) +
+                                 limb + " " + mode + " within " + std::to_string(timeout) +
                                  " s (topic " + command_writer_.topic_name() + ")");
       }
       if (now >= next_send) {

@@ -98,7 +98,8 @@ class Rig {
   [[nodiscard]] virtual const core::VecX& joint_torques() const = 0;
   /// Impedance on ArmJoints(): K_d [N m/rad] and q_d [rad] per joint. Throws when refused.
   virtual void SetImpedance(const std::vector<double>& kd, const std::vector<double>& qd) = 0;
-  /// tau_d = -K_d (q - q_d) of the latest step, per ArmJoints() [N m].
+  /// tau_d = K_d (q - q_d) of the latest step (eq. 11 in wbe's sign, docs/experiments.md),
+  /// per ArmJoints() [N m].
   [[nodiscard]] virtual const core::VecX& tau_desired() const = 0;
   /// True when the estimate and the controller run in `wbe serve` over DDS.
   [[nodiscard]] virtual bool over_dds() const = 0;

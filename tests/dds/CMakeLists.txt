@@ -30,7 +30,7 @@ set_tests_properties(dds.python_client PROPERTIES
   TIMEOUT 300)
 
 # `wbe experiment --dds` against `wbe serve` (domain 41): identify_elbow and a short stiffness
-# run, each compared with the paper's target and with the same run in-process.
+# run and torque_tracking, each compared with the paper's target and with the same run in-process.
 add_test(NAME dds.experiment_over_dds
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/experiment_dds_test.py
           $<TARGET_FILE:wbe> 41)

@@ -10,6 +10,9 @@ paper's targets and against the same run in-process:
     law, but the service's ddq is a finite difference of the velocities (in-process: the
     plant's), and the joints' stiction makes the rest position depend on the path: the points
     shift along the line, so the fits agree within their intervals, not to rounding.
+  - torque_tracking (quick): tau_e follows tau_d = K_d (q - q_d) over DDS as in-process: per
+    joint an RMS error below half the RMS of tau_d and within 25 % (+ 0.005 N m) of the
+    in-process one (a sign or mapping error in the DDS path shows as several times larger).
 Also: `wbe serve` must stop cleanly, with every step estimated and no sample dropped.
 
 usage: experiment_dds_test.py WBE_EXE DOMAIN
@@ -56,6 +59,7 @@ def main():
     stiffness = ["--kd", str(KD), "--pushes", str(PUSHES)]
     id_dds = experiment(wbe, "identify_elbow", os.path.join(work, "id_dds"), dds, serve)
     st_dds = experiment(wbe, "stiffness", os.path.join(work, "st_dds"), dds + stiffness, serve)
+    tt_dds = experiment(wbe, "torque_tracking", os.path.join(work, "tt_dds"), dds, serve)
     serve.send_signal(signal.SIGINT)
     try:
         serve.wait(timeout=60)
@@ -73,8 +77,9 @@ def main():
 
     id_local = experiment(wbe, "identify_elbow", os.path.join(work, "id_local"), [])
     st_local = experiment(wbe, "stiffness", os.path.join(work, "st_local"), stiffness)
+    tt_local = experiment(wbe, "torque_tracking", os.path.join(work, "tt_local"), [])
 
-    for s in (id_dds, st_dds):
+    for s in (id_dds, st_dds, tt_dds):
         if s.get("transport") != "dds" or s.get("dds_domain") != int(domain):
             fail(f"summary.json does not say it ran over DDS on domain {domain}: {s}")
     f_dds, f_local = id_dds["resonance_hz"], id_local["resonance_hz"]
@@ -101,6 +106,15 @@ def main():
             fail(f"{joint}: k = {k} over DDS is not within 10 % of k_d = {KD}")
         if fit["ci_low"] > local["ci_high"] or local["ci_low"] > fit["ci_high"]:
             fail(f"{joint}: the 95 % intervals over DDS and in-process do not overlap")
+
+    for joint, e in tt_dds["joints"].items():
+        local = tt_local["joints"][joint]
+        print(f"torque_tracking {joint}: RMS error {e['rms_error_nm']:.4f} N m over DDS, "
+              f"{local['rms_error_nm']:.4f} in-process (RMS tau_d {e['rms_tau_desired_nm']:.4f})")
+        if not e["rms_error_nm"] < 0.5 * e["rms_tau_desired_nm"]:
+            fail(f"{joint}: tau_e does not follow tau_d over DDS")
+        if e["rms_error_nm"] > 1.25 * local["rms_error_nm"] + 0.005:
+            fail(f"{joint}: the tracking error over DDS is well above the in-process one")
     print("PASS")
 
 
