@@ -108,8 +108,10 @@ class DdsRig final : public Rig {
     } catch (const std::runtime_error& e) {
       throw std::runtime_error(std::string("wbe experiment --dds: ") + e.what());
     }
-    // The arm starts uncontrolled (zero setpoints) until SetImpedance; its reply also tells
-    // that the service's writers have matched this rig's readers.
+    // The arm starts uncontrolled (zero setpoints) until SetImpedance. The reply also shows
+    // that the service has matched this rig's readers: reply_reader_ was created last, and a
+    // participant's readers are announced in order on one reliable built-in topic, so the
+    // service knew the tau_e, joint torque and setpoint readers before it could reply.
     SetMode("off", {});
     (void)sim_->SetMotorVoltages(hold_ff_.Initial(setup));
   }
