@@ -293,7 +293,7 @@ class DdsRig final : public Rig {
     }
   }
 
-  Config config_;
+  const Config& config_;  ///< the Context's, which outlives the rig
   const core::Model& model_;
   double timeout_;
   std::string name_;

@@ -177,12 +177,7 @@ void RunSim(const SimOptions& options) {
 
   const auto wall_start = std::chrono::steady_clock::now();
   while (!simulation.done()) {
-    const core::Status status = simulation.Step();
-    if (status != core::Status::kOk) {
-      throw std::runtime_error(options.scenario + ": simulation step " +
-                               std::to_string(simulation.sample().step) +
-                               " failed: " + std::string(core::ToString(status)));
-    }
+    StepOrThrow(simulation, options.scenario);
     const sim::SimSample& s = simulation.sample();
     if (s.step % scenario.log_every != 0) {
       continue;
@@ -236,6 +231,15 @@ SimSetup LoadSimSetup(const std::string& scenario_file, const std::string& model
     setup.actuators = sim::LoadActuatorConfig(file, setup.model);
   }
   return setup;
+}
+
+void StepOrThrow(sim::Simulation& simulation, const std::string& scenario_file) {
+  const core::Status status = simulation.Step();
+  if (status != core::Status::kOk) {
+    throw std::runtime_error(scenario_file + ": simulation step " +
+                             std::to_string(simulation.sample().step) +
+                             " failed: " + std::string(core::ToString(status)));
+  }
 }
 
 std::string SimLogLine(const sim::Simulation& simulation) {

@@ -100,12 +100,7 @@ void RunSimDds(const SimDdsOptions& options) {
                                  std::to_string(nmotors) + " motors)");
       }
     }
-    const core::Status status = simulation.Step();
-    if (status != core::Status::kOk) {
-      throw std::runtime_error(options.scenario + ": simulation step " +
-                               std::to_string(simulation.sample().step) +
-                               " failed: " + std::string(core::ToString(status)));
-    }
+    StepOrThrow(simulation, options.scenario);
     const sim::SimSample& s = simulation.sample();
     const bool ft_dropped = options.ft_dropout_start >= 0.0 && s.t >= options.ft_dropout_start &&
                             s.t < options.ft_dropout_start + options.ft_dropout_duration;

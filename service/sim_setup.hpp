@@ -8,6 +8,10 @@
 #include "wbe/sim/actuators.hpp"
 #include "wbe/sim/scenario.hpp"
 
+namespace wbe::sim {
+class Simulation;
+}
+
 namespace wbe::service {
 
 /// A scenario with the command line's overrides applied, its robot model and its actuators.
@@ -23,5 +27,8 @@ struct SimSetup {
 /// file, and the resolver's message for a robot that is not found.
 SimSetup LoadSimSetup(const std::string& scenario_file, const std::string& model,
                       const std::string& actuators, double duration);
+
+/// One plant step; a failed step throws naming `scenario_file`, the step and the reason.
+void StepOrThrow(sim::Simulation& simulation, const std::string& scenario_file);
 
 }  // namespace wbe::service

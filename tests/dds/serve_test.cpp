@@ -269,13 +269,7 @@ TEST_F(ServeTest, StaleFtSensorMarksTheEstimatesInvalid) {
 TEST_F(ServeTest, WithoutTheImuEveryEstimateIsWithheld) {
   Start(35);
   const StampParts stamp = ToStamp(0.001);
-  std::string frame;
-  for (auto& w : ft_) {
-    msg::WrenchStamped m{};
-    m.header = {{stamp.sec, stamp.nanosec}, frame.data()};
-    m.wrench = {{0.0, 0.0, 1.0}, {0.0, 0.0, 0.0}};
-    ASSERT_EQ(w.Write(m), DDS_RETCODE_OK);
-  }
+  PublishFt(stamp);  // and no IMU
   PublishJoints(stamp, names_.size(), names_.size());
   ASSERT_TRUE(SpinUntil([&] { return service_->counters().estimates == 1; }));
   EXPECT_FALSE(service_->counters().estimates_valid);

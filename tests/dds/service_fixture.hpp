@@ -125,6 +125,12 @@ class ServiceFixture : public ::testing::Test {
     imu.linear_acceleration = {0.0, 0.0, 9.81};
     imu.orientation.w = 1.0;
     ASSERT_EQ(imu_->Write(imu), DDS_RETCODE_OK);
+    PublishFt(stamp);
+  }
+
+  /// Publishes every F/T sensor (the same small reading) at `stamp`.
+  void PublishFt(StampParts stamp) {
+    std::string frame;
     for (auto& w : ft_) {
       msg::WrenchStamped m{};
       m.header = {{stamp.sec, stamp.nanosec}, frame.data()};
