@@ -86,10 +86,44 @@ install_apt_packages() {
   log "Debian packages: installed"
 }
 
+# --- pip into a private prefix (steps 2 and 3) ----------------------------------------------
+# pip_install_into DEST SPEC CHECK [PIP_ARG...]: installs SPEC (no dependencies: each package
+# here needs only itself) into DEST. It goes into DEST.partial first and is moved into place only
+# after `CHECK DEST.partial` passes, so an interrupted download never leaves a half-filled
+# prefix that looks installed. --target also bypasses PEP 668's "externally managed" refusal of
+# Debian's pip (23.0.1): nothing goes into the system Python. Under sudo the prefix is left to
+# the user who asked for it.
+pip_install_into() {
+  local dest="$1" spec="$2" check="$3"
+  shift 3
+  local python="${PYTHON:-python3}"
+  command -v "${python}" >/dev/null || die "${python} not found (python3 is installed in step 1)"
+  "${python}" -m pip --version >/dev/null 2>&1 ||
+    die "'${python} -m pip' does not work: install python3-pip"
+  mkdir -p "${DEPS_DIR}"
+  local scratch="${dest}.partial"
+  rm -rf "${scratch}"
+  PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INPUT=1 "${python}" -m pip install \
+    --quiet --no-cache-dir --no-compile --no-deps --root-user-action=ignore \
+    "$@" --target "${scratch}" "${spec}" ||
+    die "pip could not install ${spec} (network? PyPI?)"
+  "${check}" "${scratch}"
+  rm -rf "${dest}"
+  mv "${scratch}" "${dest}"
+  if ((EUID == 0)) && [[ -n "${SUDO_UID:-}" && -n "${SUDO_GID:-}" ]]; then
+    chown -R "${SUDO_UID}:${SUDO_GID}" "${DEPS_DIR}"
+  fi
+}
+
 # --- 2. iCub models from PyPI -------------------------------------------------------------
 icub_models_present() {
   [[ -d "${ICUB_DIR}/icub_models-${ICUB_MODELS_VERSION}.dist-info" &&
     -f "${ICUB_DIR}/share/iCub/robots/iCubGenova04/model.urdf" ]]
+}
+
+check_icub_models_scratch() {
+  [[ -f "$1/share/iCub/robots/iCubGenova04/model.urdf" ]] ||
+    die "icub-models ${ICUB_MODELS_VERSION} installed, but $1/share/iCub/robots/iCubGenova04/model.urdf is missing"
 }
 
 install_icub_models() {
@@ -97,30 +131,8 @@ install_icub_models() {
     log "icub-models ${ICUB_MODELS_VERSION}: present in ${ICUB_DIR}"
     return
   fi
-  local python="${PYTHON:-python3}"
-  command -v "${python}" >/dev/null || die "${python} not found (python3 is installed in step 1)"
-  "${python}" -m pip --version >/dev/null 2>&1 ||
-    die "'${python} -m pip' does not work: install python3-pip"
-
   log "icub-models ${ICUB_MODELS_VERSION}: installing into ${ICUB_DIR} (about 56 MB)"
-  mkdir -p "${DEPS_DIR}"
-  # Install into a scratch directory and move it into place, so an interrupted download never
-  # leaves a half-filled prefix that looks installed. --target also bypasses PEP 668's
-  # "externally managed" refusal of Debian's pip (23.0.1): nothing goes into the system Python.
-  local scratch="${ICUB_DIR}.partial"
-  rm -rf "${scratch}"
-  PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INPUT=1 "${python}" -m pip install \
-    --quiet --no-cache-dir --no-compile --no-deps --root-user-action=ignore \
-    --target "${scratch}" "icub-models==${ICUB_MODELS_VERSION}" ||
-    die "pip could not install icub-models==${ICUB_MODELS_VERSION} (network? PyPI?)"
-  [[ -f "${scratch}/share/iCub/robots/iCubGenova04/model.urdf" ]] ||
-    die "icub-models ${ICUB_MODELS_VERSION} installed, but ${scratch}/share/iCub/robots/iCubGenova04/model.urdf is missing"
-  rm -rf "${ICUB_DIR}"
-  mv "${scratch}" "${ICUB_DIR}"
-  # Under sudo, leave the prefix to the user who asked for it.
-  if ((EUID == 0)) && [[ -n "${SUDO_UID:-}" && -n "${SUDO_GID:-}" ]]; then
-    chown -R "${SUDO_UID}:${SUDO_GID}" "${DEPS_DIR}"
-  fi
+  pip_install_into "${ICUB_DIR}" "icub-models==${ICUB_MODELS_VERSION}" check_icub_models_scratch
   icub_models_present || die "icub-models ${ICUB_MODELS_VERSION}: not found in ${ICUB_DIR} after install"
   log "icub-models ${ICUB_MODELS_VERSION}: installed, robots in ${ICUB_DIR}/share/iCub/robots"
 }
@@ -136,30 +148,21 @@ cyclonedds_py_present() {
     -f "${PYDDS_DIR}/cyclonedds/__init__.py" ]]
 }
 
+check_cyclonedds_scratch() {
+  PYTHONPATH="$1" "${PYTHON:-python3}" -c "import cyclonedds.domain" ||
+    die "cyclonedds ${CYCLONEDDS_PY_VERSION} installed into $1 but does not import"
+}
+
 install_cyclonedds_py() {
   if cyclonedds_py_present; then
     log "cyclonedds ${CYCLONEDDS_PY_VERSION} (Python): present in ${PYDDS_DIR}"
     return
   fi
-  local python="${PYTHON:-python3}"
-  command -v "${python}" >/dev/null || die "${python} not found (python3 is installed in step 1)"
   log "cyclonedds ${CYCLONEDDS_PY_VERSION} (Python): installing into ${PYDDS_DIR}"
-  mkdir -p "${DEPS_DIR}"
-  local scratch="${PYDDS_DIR}.partial"
-  rm -rf "${scratch}"
-  # --no-deps: the example and the tests need only the package itself (its one dependency,
-  # rich-click, serves the package's own command-line tool).
-  PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INPUT=1 "${python}" -m pip install \
-    --quiet --no-cache-dir --no-compile --no-deps --root-user-action=ignore \
-    --only-binary=:all: --target "${scratch}" "cyclonedds==${CYCLONEDDS_PY_VERSION}" ||
-    die "pip could not install cyclonedds==${CYCLONEDDS_PY_VERSION} (network? PyPI?)"
-  PYTHONPATH="${scratch}" "${python}" -c "import cyclonedds.domain" ||
-    die "cyclonedds ${CYCLONEDDS_PY_VERSION} installed into ${scratch} but does not import"
-  rm -rf "${PYDDS_DIR}"
-  mv "${scratch}" "${PYDDS_DIR}"
-  if ((EUID == 0)) && [[ -n "${SUDO_UID:-}" && -n "${SUDO_GID:-}" ]]; then
-    chown -R "${SUDO_UID}:${SUDO_GID}" "${DEPS_DIR}"
-  fi
+  # --only-binary: the wheel carries its own Cyclone library; never build from source. No
+  # dependencies: its one, rich-click, serves the package's own command-line tool only.
+  pip_install_into "${PYDDS_DIR}" "cyclonedds==${CYCLONEDDS_PY_VERSION}" check_cyclonedds_scratch \
+    --only-binary=:all:
   cyclonedds_py_present || die "cyclonedds ${CYCLONEDDS_PY_VERSION}: not found in ${PYDDS_DIR} after install"
   log "cyclonedds ${CYCLONEDDS_PY_VERSION} (Python): installed in ${PYDDS_DIR}"
 }
