@@ -19,7 +19,8 @@ estimator:
   contacts: [root_link, l_hand, r_hand, l_sole, r_sole]
   # The frame whose motion the IMU reading describes (the service's IMU input).
   imu_frame: root_link
-  # dq and ddq from the input (input) or from encoder positions (estimate).
+  # dq and ddq from the input (input; ddq the backward difference of dq where the transport
+  # carries no accelerations, as a ROS JointState) or from encoder positions (estimate).
   derivatives: input
   derivative_cutoff_hz: 50.0
   sample_period: 0.001   # [s]

@@ -11,6 +11,10 @@ add_library(wbe_service
   replay_output.cpp
   sim_command.cpp
   experiment.cpp
+  experiment_identify.cpp
+  experiment_impedance.cpp
+  experiment_rig.cpp
+  plant_estimation.cpp
   experiment_analysis.cpp
   experiment_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
@@ -39,7 +43,12 @@ target_sources(wbe_service PRIVATE
   dds/dds.cpp
   dds/messages.cpp
   dds/serve.cpp
-  dds/plant_link.cpp
+  dds/serve_commands.cpp
+  dds/serve_inputs.cpp
+  dds/serve_outputs.cpp
+  dds/serve_status.cpp
+  plant_link.cpp
+  controller_setup.cpp
   serve_command.cpp
   echo_command.cpp
   sim_dds.cpp

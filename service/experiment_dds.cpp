@@ -1,6 +1,6 @@
 /// `wbe experiment --dds`: the experiments' rig over DDS (experiment_rig.hpp). The plant runs
 /// here and talks to a running `wbe serve` exactly as `wbe sim --dds --lockstep` does
-/// (service/dds/plant_link.hpp); the controller under test is the service's, set with
+/// (service/plant_link.hpp); the controller under test is the service's, set with
 /// set_mode on its command topic; tau_e and the joint torques come back on its topics.
 
 #include <algorithm>
@@ -15,7 +15,7 @@
 
 #include "service/dds/dds.hpp"
 #include "service/dds/messages.hpp"
-#include "service/dds/plant_link.hpp"
+#include "service/plant_link.hpp"
 #include "service/dds/serve.hpp"
 #include "service/dds/types.hpp"
 #include "service/experiment_rig.hpp"

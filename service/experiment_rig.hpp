@@ -1,8 +1,8 @@
 #pragma once
 /// Inside `wbe experiment` (experiment.cpp, experiment_dds.cpp): the rig an experiment steps at
 /// 1 kHz. Two kinds with one interface:
-///   - in-process (MakeLocalRig): plant, core::Estimator and core::LimbController in this
-///     process, called directly;
+///   - in-process (MakeLocalRig): plant, core::EstimationCycle and core::ControlCycle in this
+///     process, called directly (the same cycle and controller step `wbe serve` runs);
 ///   - over DDS (MakeDdsRig): the plant in this process publishes its sensors like a robot
 ///     bridge, lock-step, to a running `wbe serve`; the service estimates and runs the
 ///     controller (set over its command topic), and the rig applies the setpoints it publishes
@@ -105,9 +105,9 @@ class Rig {
   [[nodiscard]] virtual bool over_dds() const = 0;
 };
 
-/// The in-process rig; `arm` is the controller's parameters (required with control_arm).
-std::unique_ptr<Rig> MakeLocalRig(const Context& c, const RigSetup& setup,
-                                  const core::LimbControlParams* arm);
+/// The in-process rig: the plant, core::EstimationCycle and (with control_arm) a
+/// core::ControlCycle over ArmJoints(), as `wbe serve` runs them.
+std::unique_ptr<Rig> MakeLocalRig(const Context& c, const RigSetup& setup);
 
 /// The rig over DDS, against `wbe serve` on c.config's domain (it must run with the same
 /// configuration's topics and limbs). Waits up to `timeout` [s] for the service, and sets the

@@ -18,6 +18,7 @@
 #include "service/config.hpp"
 #include "service/replay_input.hpp"
 #include "service/replay_output.hpp"
+#include "wbe/core/cycle.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/model.hpp"
 #include "wbe/core/resolver.hpp"
@@ -25,9 +26,6 @@
 namespace wbe::service {
 
 namespace {
-
-/// ft_time of a sensor that has never been given a reading: stale at any t.
-constexpr double kNeverRead = -1e300;
 
 std::string Join(const std::vector<std::string>& items, std::string_view separator = ", ") {
   std::string out;
@@ -217,7 +215,7 @@ struct Slot {
   ReplaySample sample;
   core::EstimatorOutput output;
   bool parsed = false;
-  bool deferred = false;  ///< needs readings held from earlier lines (or runs in order)
+  core::AssembledSample assembled;  ///< what the cycle's input stage found
   bool rejected = false;
   bool flagged = false;
   std::string text;     ///< the output record
@@ -522,7 +520,7 @@ std::string HealthMessage(const core::Model& model, const ReplaySample& sample,
     std::string part = "sensor '" + model.sensors()[s].name + "' ";
     if (health == core::SensorHealth::kStale) {
       const double last = sample.input.ft_time[s];
-      if (last <= kNeverRead) {
+      if (last <= core::kNeverReceived) {
         part += "stale (no reading yet)";
       } else {
         part += "stale (last reading at t=" + FormatSeconds(last) + ", " +
@@ -582,14 +580,9 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
     slot.output = estimators.front()->MakeOutput();
   }
 
+  // The estimation cycle's input stage, in input order: held readings, staleness times.
+  core::CycleInputs held(model, setup.estimator_options);
   const std::size_t nsensors = model.sensors().size();
-  std::vector<core::Vec6> last_ft(nsensors, core::Vec6::Zero());
-  std::vector<double> last_time(nsensors, kNeverRead);
-  std::vector<double> temperature(nsensors, 25.0);
-  for (std::size_t s = 0; s < nsensors && s < setup.estimator_options.ft.size(); ++s) {
-    // The format carries no temperature: the reference one makes the correction zero.
-    temperature[s] = setup.estimator_options.ft[s].reference_temperature;
-  }
   std::vector<char> unused_noted(model.all_sensor_names().size(), 0);
 
   std::uintmax_t total_bytes = 0;
@@ -606,6 +599,7 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
   const auto estimate = [&](Slot& slot, core::Estimator& estimator) {
     // A line's contacts override holds for that line only (EstimatorInput::contacts_override).
     const core::Status status = estimator.Estimate(slot.sample.input, &slot.output);
+    (void)core::FinishSample(status, slot.assembled, &slot.output);
     if (status != core::Status::kOk) {
       std::string reason = "estimator: " + std::string(core::ToString(status));
       if (status == core::Status::kIllPosed && slot.sample.has_contacts) {
@@ -647,8 +641,7 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
       slots[i].line_number = ++line_number;
     }
 
-    // 1. Parse every line, and estimate at once those that carry every sensor's reading (the
-    //    usual case): lines are independent, so any thread takes any line.
+    // 1. Parse every line: lines are independent, so any thread takes any line.
 #pragma omp parallel for num_threads(parse_threads) schedule(dynamic, 16)
     for (long i = 0; i < count; ++i) {
       Slot& slot = slots[static_cast<std::size_t>(i)];
@@ -659,45 +652,29 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
       slot.parsed = parsers[tid]->Parse(slot.line, &slot.sample);
       if (!slot.parsed) {
         slot.rejected = true;
-        slot.deferred = false;
         EstimateWriter::AppendError(slot.sample.has_t, slot.sample.input.t, slot.sample.error,
                                     &slot.text);
         slot.message = "error: " + slot.sample.error;
-        continue;
-      }
-      const auto& present = slot.sample.ft_present;
-      slot.deferred = setup.sequential ||
-                      std::find(present.begin(), present.end(), 0) != present.end();
-      if (!slot.deferred) {
-        core::EstimatorInput& input = slot.sample.input;
-        for (std::size_t s = 0; s < nsensors; ++s) {
-          input.ft_time[s] = input.t;
-          input.ft_temperature[s] = temperature[s];
-        }
-        estimate(slot, *estimators[tid]);
       }
     }
 
-    // 2. In order: a sensor missing from a line keeps its last reading and that reading's
-    //    time, so that the estimator sees it go stale.
-    bool any_deferred = false;
+    // 2. In order, the cycle's input stage: a sensor missing from a line keeps its last reading
+    //    and that reading's time, so that the estimator sees it go stale. A line carries its
+    //    base motion (angular acceleration included) and ddq (the format's zeros when absent).
     for (std::size_t i = 0; i < n; ++i) {
       Slot& slot = slots[i];
       if (!slot.parsed) {
         continue;
       }
-      any_deferred = any_deferred || slot.deferred;
       core::EstimatorInput& input = slot.sample.input;
+      held.PushImu(input.t, input.imu.proper_acceleration, input.imu.angular_velocity,
+                   &input.imu.angular_acceleration);
       for (std::size_t s = 0; s < nsensors; ++s) {
         if (slot.sample.ft_present[s] != 0) {
-          last_ft[s] = input.ft[s];
-          last_time[s] = input.t;
-        } else {
-          input.ft[s] = last_ft[s];
+          held.PushFt(static_cast<core::SensorIndex>(s), input.t, input.ft[s]);
         }
-        input.ft_time[s] = last_time[s];
-        input.ft_temperature[s] = temperature[s];
       }
+      slot.assembled = held.Assemble(input.t, true, &input);
       for (const int unused : slot.sample.unused_sensors_given) {
         auto& noted = unused_noted[static_cast<std::size_t>(unused)];
         if (noted == 0) {
@@ -711,15 +688,13 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
       }
     }
 
-    // 3. The lines that needed held readings (in parallel), or every line in order when
-    //    samples depend on each other.
-    if (any_deferred) {
-#pragma omp parallel for num_threads(estimate_threads) schedule(dynamic, 4)
-      for (long i = 0; i < count; ++i) {
-        Slot& slot = slots[static_cast<std::size_t>(i)];
-        if (slot.parsed && slot.deferred) {
-          estimate(slot, *estimators[static_cast<std::size_t>(omp_get_thread_num())]);
-        }
+    // 3. Estimate: in parallel (one estimator per thread), or every line in order on one
+    //    thread when samples depend on each other (filters).
+#pragma omp parallel for num_threads(estimate_threads) schedule(dynamic, 16)
+    for (long i = 0; i < count; ++i) {
+      Slot& slot = slots[static_cast<std::size_t>(i)];
+      if (slot.parsed) {
+        estimate(slot, *estimators[static_cast<std::size_t>(omp_get_thread_num())]);
       }
     }
 

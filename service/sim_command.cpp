@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "service/commands.hpp"
-#include "service/dds/sim_bridge.hpp"
+#include "service/sim_bridge.hpp"
 #include "service/model_loading.hpp"
 #include "service/sim_setup.hpp"
 #include "wbe/sim/simulation.hpp"

@@ -17,9 +17,9 @@
 
 #include "service/config.hpp"
 #include "service/dds/messages.hpp"
-#include "service/dds/plant_link.hpp"
+#include "service/plant_link.hpp"
 #include "service/dds/serve.hpp"
-#include "service/dds/sim_bridge.hpp"
+#include "service/sim_bridge.hpp"
 #include "service/dds/types.hpp"
 #include "service/model_loading.hpp"
 #include "service/sim_setup.hpp"

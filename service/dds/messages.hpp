@@ -10,6 +10,7 @@
 /// Cycle: Parse*, Fill*, Set* never allocate or throw.
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -41,6 +42,8 @@ inline StampParts PartsOf(const msg::Header& header) {
 inline double SecondsOf(const msg::Header& header) {
   return FromStamp(header.stamp.sec, header.stamp.nanosec);
 }
+/// "No previous stamp": any stamp is after it.
+inline constexpr StampParts kNoStamp{std::numeric_limits<std::int32_t>::min(), 0};
 inline bool After(StampParts a, StampParts b) {  ///< a strictly later than b
   return a.sec != b.sec ? a.sec > b.sec : a.nanosec > b.nanosec;
 }

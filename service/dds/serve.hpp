@@ -8,6 +8,11 @@
 /// reply to every command. Each limb has a control mode (off, torque, impedance: set_mode,
 /// docs/dds.md "Control modes") run by one core::LimbController.
 ///
+/// The service is a transport around core::EstimationCycle (the inputs' hold, staleness and
+/// derivatives, the estimator) and core::ControlCycle (the limbs' controllers), split along its
+/// seams: serve_inputs (readers and parsers), serve_outputs (writers and builders),
+/// serve_commands (commands and the offset calibration), serve_status (the status message).
+///
 /// Setup: the constructor (creates every entity and buffer; throws DdsError, EstimatorError,
 /// ConfigError). Cycle: the per-sample path inside Spin (take, parse, estimate, publish) uses
 /// only preallocated storage; commands run between samples and may allocate.
@@ -26,7 +31,9 @@
 #include "service/config.hpp"
 #include "service/dds/dds.hpp"
 #include "service/dds/messages.hpp"
+#include "service/dds/serve_log.hpp"
 #include "service/dds/types.hpp"
+#include "wbe/core/control_cycle.hpp"
 #include "wbe/core/estimator.hpp"
 
 namespace wbe::service::dds {
@@ -56,9 +63,6 @@ QosSpec OutputQos(const DdsConfig& dds);
 QosSpec StatusQos();
 QosSpec CommandQos();
 
-/// Monotonic clock the service uses for staleness and status timing (injectable for tests).
-using Clock = std::function<std::chrono::steady_clock::time_point()>;
-
 /// Counters and state, as published in the status (also read by tests).
 struct ServiceCounters {
   std::uint64_t estimates = 0;
@@ -75,12 +79,10 @@ struct ServiceCounters {
 class Service {
  public:
   /// Setup. `log`: where diagnostics go (stderr in `wbe serve`). `clock`: empty = steady_clock.
-  /// `actuators`: the actuator description the limbs' controllers are built from (T, motors,
-  /// torque-to-voltage scaling, limits; docs/dds.md "Control modes"); empty = the default
-  /// config/actuators.yaml, and if that cannot be loaded every limb has mode "off" only (logged).
-  /// A file given explicitly that cannot be loaded throws.
-  Service(const Config& config, const core::Model& model, std::FILE* log, Clock clock = {},
-          const std::filesystem::path& actuators = {});
+  /// The limbs' controllers are built from the configuration's controller section
+  /// (service/controller_setup.hpp; docs/dds.md "Control modes"); when it cannot be used every
+  /// limb has mode "off" only (logged).
+  Service(const Config& config, const core::Model& model, std::FILE* log, Clock clock = {});
   ~Service();
   Service(const Service&) = delete;
   Service& operator=(const Service&) = delete;
@@ -91,8 +93,8 @@ class Service {
   /// Spins until `stop` becomes true (checked at least every sample period).
   void Run(const std::atomic<bool>& stop);
 
-  [[nodiscard]] const ServiceCounters& counters() const { return counters_; }
-  [[nodiscard]] const Topics& topics() const { return topics_; }
+  [[nodiscard]] const ServiceCounters& counters() const;
+  [[nodiscard]] const Topics& topics() const;
   /// The setpoints last published for limb `index` (config.limbs order).
   [[nodiscard]] std::span<const double> setpoints(std::size_t index) const;
   /// The control mode of limb `index` (config.limbs order): "off", "torque" or "impedance".
@@ -103,8 +105,6 @@ class Service {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  Topics topics_;
-  ServiceCounters counters_;
 };
 
 }  // namespace wbe::service::dds

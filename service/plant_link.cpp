@@ -1,4 +1,4 @@
-#include "service/dds/plant_link.hpp"
+#include "service/plant_link.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,0 +1,102 @@
+#pragma once
+/// The controller step beside the estimation cycle: per limb, a control mode (off, torque,
+/// impedance) run by one LimbController (eq. 10, 11, 13), with the gravity feed-forward
+/// g(q) for the gravity the IMU measures. `wbe serve` and the experiment rig both run it on
+/// the cycle's estimate (docs/experiments.md, "Controllers"; docs/dds.md, "Control modes").
+///
+/// The regulator's parameters come from a factory the front end builds from its configuration
+/// (the motors and gains of config.controller): the decoupling gain depends on the commanded
+/// stiffness, so a mode change builds a new regulator.
+///
+/// Setup: the constructor and the Set* commands (may allocate; never throw: a rejected command
+/// returns its reason and leaves the previous mode in force). Cycle: Compute never allocates,
+/// throws or locks.
+
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "wbe/core/control.hpp"
+#include "wbe/core/estimator.hpp"
+
+namespace wbe::core {
+
+/// The reference stiffness the regulator of a torque or impedance mode is built for.
+struct ReferenceStiffness {
+  /// In torque mode [N m/rad].
+  double torque = 0.3;
+  /// Lower bound in impedance mode, where the reference is max(this, max K_d) [N m/rad]:
+  /// softer K_d settle more slowly instead of raising the loop gain without bound.
+  double impedance_min = 0.1;
+};
+
+class ControlCycle {
+ public:
+  /// Builds limb `limb`'s regulator for the reference stiffness `kd_ref` [N m/rad]; throws
+  /// (any std::exception) when the limb cannot have one (its message says why).
+  using ParamsFactory = std::function<LimbControlParams(std::size_t limb, double kd_ref)>;
+
+  /// Setup: `limbs` in output order. Every limb starts in mode off; a limb whose factory throws
+  /// (or every limb, when `factory` is empty with `no_factory_reason`) has mode off only.
+  ControlCycle(const Model& model, std::vector<LimbSpec> limbs, ParamsFactory factory,
+               ReferenceStiffness reference, std::string no_factory_reason = {});
+
+  [[nodiscard]] std::size_t size() const { return limbs_.size(); }
+  [[nodiscard]] const LimbSpec& limb(std::size_t l) const { return limbs_[l]; }
+  /// Limb index by name; -1 when unknown.
+  [[nodiscard]] int FindLimb(const std::string& name) const;
+  [[nodiscard]] ControlMode mode(std::size_t l) const { return mode_[l]; }
+  /// True when limb l runs a regulator (mode torque or impedance).
+  [[nodiscard]] bool active(std::size_t l) const;
+  /// Why limb l has no regulator (empty: it has one).
+  [[nodiscard]] const std::string& unavailable(std::size_t l) const { return unavailable_[l]; }
+  /// Limb l's regulator (null when unavailable).
+  [[nodiscard]] const LimbController* controller(std::size_t l) const { return ctl_[l].get(); }
+
+  /// Commands. SetTorque: tau_d per limb joint [N m]; SetImpedance: K_d [N m/rad] and q_d
+  /// [rad] per limb joint. The reply's message names the limb (and the joint/field).
+  CommandReply SetOff(std::size_t l);
+  CommandReply SetTorque(std::size_t l, std::span<const double> tau_desired);
+  CommandReply SetImpedance(std::size_t l, std::span<const double> stiffness,
+                            std::span<const double> q_desired);
+
+  /// What went wrong in the last Compute (for the front end's rate-limited log).
+  struct Fault {
+    int limb = -1;  ///< -1: the gravity compensation (every active limb zero)
+    Status status = Status::kOk;
+  };
+
+  /// Cycle: the setpoints for the current modes from an estimate: q [rad] and tau_ext [N m]
+  /// (model joint order), gravity_base [m/s^2] the gravity in base coordinates (minus the
+  /// base's proper acceleration from the IMU). Mode off, `zero` or a failure give zero
+  /// voltage. A limb in torque or impedance mode gets u = LimbController::Update(q, tau_ext,
+  /// g(q) - tau_ext) (motor order) and the joint-space voltages T^T u. Returns the first
+  /// fault (limb -1 with kOk status: none).
+  Fault Compute(const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& tau_ext,
+                const Vec3& gravity_base, bool zero);
+
+  /// After Compute: limb l's motor voltages (LimbControlParams::motors order) [V] and its
+  /// joint-space voltages T^T u (LimbSpec::joints order) [V].
+  [[nodiscard]] const VecX& motor_voltages(std::size_t l) const { return u_motor_[l]; }
+  [[nodiscard]] const VecX& joint_voltages(std::size_t l) const { return u_joint_[l]; }
+
+ private:
+  CommandReply Rebuild(std::size_t l, double kd_ref, ControlMode mode,
+                       std::span<const double> a, std::span<const double> b);
+
+  const Model* model_;
+  std::vector<LimbSpec> limbs_;
+  ParamsFactory factory_;
+  ReferenceStiffness reference_;
+  std::vector<std::unique_ptr<LimbController>> ctl_;
+  std::vector<ControlMode> mode_;
+  std::vector<std::string> unavailable_;
+  std::vector<MatX> motor_to_joint_;  ///< T^T per limb
+  std::vector<VecX> u_motor_, u_joint_;
+  GravityCompensation gravity_;
+  VecX g_, hold_;
+};
+
+}  // namespace wbe::core

@@ -1,0 +1,276 @@
+#include "service/dds/serve_commands.hpp"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <sstream>
+
+#include "service/dds/serve.hpp"
+
+namespace wbe::service::dds {
+
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) {
+    out += (out.empty() ? "" : ", ") + n;
+  }
+  return out;
+}
+
+}  // namespace
+
+ServeCommands::ServeCommands(const Participant& participant, const Topics& topics,
+                             Target target, WaitSet* waitset)
+    : target_(std::move(target)),
+      reader_(participant, topics.command, CommandQos()),
+      reply_writer_(participant, topics.command_reply, CommandQos()) {
+  waitset->Attach(reader_);
+}
+
+void ServeCommands::Poll(ServeLog* log) {
+  dds_sample_info_t info{};
+  while (reader_.Take(&sample_, &info) == 1) {
+    HandleRequest(*sample_, info.publication_handle, log);
+  }
+}
+
+void ServeCommands::AfterSample(ServeLog* log) {
+  if (target_.cycle.calibration_complete()) {
+    FinishCalibration(log);
+  }
+}
+
+ServeCommands::Handled* ServeCommands::Find(dds_instance_handle_t writer, std::uint64_t id) {
+  for (Handled& h : handled_) {
+    if (h.writer == writer && h.id == id) {
+      return &h;
+    }
+  }
+  return nullptr;
+}
+
+void ServeCommands::Send(std::uint64_t id, bool success, ServeLog* log) {
+  msg::CommandReply reply{id, success, reply_command_.data(), reply_reason_.data(),
+                          reply_result_.data()};
+  if (reply_writer_.Write(reply) < 0) {
+    log->Line(LogKey::kCommand, "cannot publish the reply to request %" PRIu64, id);
+  }
+}
+
+void ServeCommands::Reply(std::uint64_t id, const std::string& command, bool success,
+                          std::string reason, std::string result, ServeLog* log) {
+  reply_command_ = command;
+  reply_reason_ = std::move(reason);
+  reply_result_ = std::move(result);
+  if (Handled* h = Find(request_writer_, id)) {
+    h->answered = true;
+    h->success = success;
+    h->command = reply_command_;
+    h->reason = reply_reason_;
+    h->result = reply_result_;
+  }
+  Send(id, success, log);
+  if (!success) {
+    log->Line(LogKey::kCommand, "command %" PRIu64 " '%s' failed: %s", id, command.c_str(),
+              reply_reason_.c_str());
+  }
+}
+
+void ServeCommands::HandleRequest(const msg::Command& c, dds_instance_handle_t writer,
+                                  ServeLog* log) {
+  request_writer_ = writer;
+  if (const Handled* h = Find(writer, c.request_id)) {
+    if (h->answered) {
+      reply_command_ = h->command;
+      reply_reason_ = h->reason;
+      reply_result_ = h->result;
+      Send(h->id, h->success, log);
+    }
+    return;
+  }
+  if (handled_.size() == kHistory) {
+    handled_.pop_front();
+  }
+  Handled& entry = handled_.emplace_back();
+  entry.writer = writer;
+  entry.id = c.request_id;
+  HandleCommand(c, log);
+}
+
+void ServeCommands::FinishCalibration(ServeLog* log) {
+  request_writer_ = calibration_writer_;
+  try {
+    const std::vector<core::Vec6> offsets = target_.cycle.FinishOffsetCalibration();
+    std::ostringstream result;
+    result << "offsets:\n";
+    const core::Model& model = target_.cycle.model();
+    for (std::size_t s = 0; s < offsets.size(); ++s) {
+      result << "  " << model.sensors()[s].name << ": [";
+      for (int i = 0; i < 6; ++i) {
+        result << (i ? ", " : "") << offsets[s][i];
+      }
+      result << "]\n";
+    }
+    Reply(calibration_request_, "calibrate_offsets", true, "", result.str(), log);
+  } catch (const std::exception& error) {
+    Reply(calibration_request_, "calibrate_offsets", false, error.what(), {}, log);
+  }
+}
+
+std::string ServeCommands::ConfigYaml() const {
+  const Config& config = target_.config;
+  const core::Model& model = target_.cycle.model();
+  const core::ControlCycle& control = target_.control;
+  std::ostringstream y;
+  y << "source: " << config.source << "\n";
+  y << "robot:\n  model: " << model.source() << "\n  base_frame: " << model.base_link()
+    << "\n  sensors: [";
+  for (std::size_t s = 0; s < model.sensors().size(); ++s) {
+    y << (s ? ", " : "") << model.sensors()[s].name;
+  }
+  y << "]\nestimator:\n  contacts: [" << JoinNames(target_.contact_names())
+    << "]\n  sample_period: " << config.estimator.sample_period
+    << "\n  stale_after: " << config.estimator.stale_after << "\nlimbs:\n";
+  for (std::size_t l = 0; l < control.size(); ++l) {
+    y << "  " << control.limb(l).name << ": {mode: " << core::ToString(control.mode(l))
+      << ", joints: [" << JoinNames(control.limb(l).joints) << "]}\n";
+  }
+  y << "dds:\n  domain_id: " << config.dds.domain_id << "\n  topic_prefix: "
+    << config.dds.topic_prefix << "\n  input_prefix: " << config.dds.input_prefix
+    << "\n  stale_periods: " << config.dds.stale_periods
+    << "\n  status_rate_hz: " << config.dds.status_rate_hz << "\n  qos: {reliability: "
+    << (config.dds.reliability == DdsReliability::kReliable ? "reliable" : "best_effort")
+    << ", input_reliability: "
+    << (config.dds.input_reliability == DdsReliability::kReliable ? "reliable" : "best_effort")
+    << ", depth: " << config.dds.history_depth << "}\n";
+  return y.str();
+}
+
+void ServeCommands::SetMode(std::uint64_t id, const std::string& command, const std::string& limb,
+                            const std::string& mode, std::span<const double> gains,
+                            ServeLog* log) {
+  static const std::string kModes =
+      "the modes are 'off' (no gains), 'torque' (gains: tau_d [N m] per joint) and "
+      "'impedance' (gains: K_d [N m/rad] per joint, then q_d [rad] per joint)";
+  core::ControlCycle& control = target_.control;
+  const int index = control.FindLimb(limb);
+  if (index < 0) {
+    std::vector<std::string> names;
+    for (std::size_t l = 0; l < control.size(); ++l) {
+      names.push_back(control.limb(l).name);
+    }
+    Reply(id, command, false,
+          "unknown limb '" + limb + "' (the limbs are: " + JoinNames(names) + ")", {}, log);
+    return;
+  }
+  const auto l = static_cast<std::size_t>(index);
+  const std::vector<std::string>& joints = control.limb(l).joints;
+  const std::size_t n = joints.size();
+  auto reject = [&](const std::string& why) {
+    Reply(id, command, false,
+          why + "; mode stays '" + std::string(core::ToString(control.mode(l))) + "'", {}, log);
+  };
+  if (mode == "off") {
+    if (!gains.empty()) {
+      reject("limb '" + limb + "': mode 'off' takes no gains, got " +
+             std::to_string(gains.size()));
+      return;
+    }
+    (void)control.SetOff(l);
+    Reply(id, command, true, "", limb + ": off", log);
+    return;
+  }
+  if (mode != "torque" && mode != "impedance") {
+    reject("limb '" + limb + "': unknown control mode '" + mode + "'; " + kModes);
+    return;
+  }
+  if (control.controller(l) == nullptr) {
+    reject("limb '" + limb + "': control mode '" + mode +
+           "' is not available, the limb has no controller (" + control.unavailable(l) +
+           "); only 'off'");
+    return;
+  }
+  const bool torque = mode == "torque";
+  const std::size_t expected = torque ? n : 2 * n;
+  if (gains.size() != expected) {
+    reject("limb '" + limb + "': mode '" + mode + "' takes " + std::to_string(expected) +
+           " gains for its " + std::to_string(n) + " joints (" + JoinNames(joints) + "), got " +
+           std::to_string(gains.size()) + "; " + kModes);
+    return;
+  }
+  const core::CommandReply result =
+      torque ? control.SetTorque(l, gains)
+             : control.SetImpedance(l, gains.first(n), gains.subspan(n, n));
+  if (!result.accepted) {
+    reject(result.message);
+    return;
+  }
+  std::ostringstream text;
+  text << limb << ": " << mode << " [";
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    text << (i ? ", " : "") << gains[i];
+  }
+  text << "]";
+  Reply(id, command, true, "", text.str(), log);
+}
+
+void ServeCommands::SetContacts(std::uint64_t id, const std::string& command,
+                                const std::vector<std::string>& frames, ServeLog* log) {
+  if (frames.empty()) {
+    Reply(id, command, false, "set_contacts needs frames: one contact frame per sub-model", {},
+          log);
+    return;
+  }
+  if (target_.cycle.calibrating()) {
+    Reply(id, command, false, "an offset calibration is in progress", {}, log);
+    return;
+  }
+  try {
+    target_.cycle.SetContactFrames(frames);
+    target_.contacts_changed();
+    Reply(id, command, true, "", "contacts: [" + JoinNames(frames) + "]", log);
+  } catch (const std::exception& error) {
+    Reply(id, command, false, error.what(), {}, log);
+  }
+}
+
+void ServeCommands::HandleCommand(const msg::Command& c, ServeLog* log) {
+  const std::string command = c.command != nullptr ? c.command : "";
+  const std::uint64_t id = c.request_id;
+  auto str = [](const char* s) { return std::string(s != nullptr ? s : ""); };
+  if (command == "get_config") {
+    Reply(id, command, true, "", ConfigYaml(), log);
+  } else if (command == "set_mode") {
+    SetMode(id, command, str(c.limb), str(c.mode),
+            std::span<const double>(c.gains._buffer, c.gains._length), log);
+  } else if (command == "set_contacts") {
+    std::vector<std::string> frames;
+    for (std::uint32_t i = 0; i < c.frames._length; ++i) {
+      frames.push_back(str(c.frames._buffer[i]));
+    }
+    SetContacts(id, command, frames, log);
+  } else if (command == "calibrate_offsets") {
+    if (target_.cycle.calibrating()) {
+      Reply(id, command, false, "an offset calibration is already in progress", {}, log);
+      return;
+    }
+    try {
+      target_.cycle.BeginOffsetCalibration(c.samples > 0 ? c.samples : 1000u);
+    } catch (const std::exception& error) {
+      Reply(id, command, false, error.what(), {}, log);
+      return;
+    }
+    calibration_request_ = id;
+    calibration_writer_ = request_writer_;
+    // The reply comes when the samples are in (AfterSample).
+  } else {
+    Reply(id, command, false,
+          "unknown command '" + command +
+              "' (expected one of calibrate_offsets, set_mode, set_contacts, get_config)",
+          {}, log);
+  }
+}
+
+}  // namespace wbe::service::dds

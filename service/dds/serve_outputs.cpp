@@ -1,0 +1,95 @@
+#include "service/dds/serve_outputs.hpp"
+
+#include <algorithm>
+
+#include "service/dds/serve.hpp"
+
+namespace wbe::service::dds {
+
+ServeOutputs::ServeOutputs(const Participant& participant, const Topics& topics,
+                           const Config& config, const core::Model& model)
+    : participant_(participant),
+      topics_(topics),
+      model_(model),
+      qos_(OutputQos(config.dds)),
+      torque_writer_(participant, topics.joint_torques, qos_),
+      done_writer_(participant, topics.setpoints_done, qos_) {
+  std::vector<std::string> all_names;
+  for (const core::Joint& j : model.joints()) {
+    all_names.push_back(j.name);
+  }
+  torque_builder_ = std::make_unique<JointStateBuilder>(all_names, false, false, true);
+  for (const LimbConfig& limb : config.limbs) {
+    std::vector<int> indices;
+    for (const std::string& joint : limb.joints) {
+      const auto index = model.FindJoint(joint);
+      if (!index) {
+        throw ConfigError(limb.where.Describe() + ": joint '" + joint +
+                          "' is not a moving joint of the model");
+      }
+      indices.push_back(static_cast<int>(*index));
+    }
+    limb_joints_.push_back(indices);
+    limb_builders_.push_back(std::make_unique<JointStateBuilder>(limb.joints, false, false, true));
+    setpoint_builders_.push_back(
+        std::make_unique<Float64ArrayBuilder>(limb.name, static_cast<int>(limb.joints.size())));
+    limb_writers_.emplace_back(participant, topics.ExternalTorques(limb.name), qos_);
+    setpoint_writers_.emplace_back(participant, topics.Setpoints(limb.name), qos_);
+  }
+}
+
+void ServeOutputs::SetContacts(std::span<const core::Contact> contacts) {
+  contacts_.clear();
+  contact_names_.clear();
+  for (const core::Contact& contact : contacts) {
+    const std::string& frame = model_.frames()[contact.frame].name;
+    contacts_.push_back(
+        std::make_unique<ContactOut>(participant_, topics_.Contact(frame), qos_, frame));
+    contact_names_.push_back(frame);
+  }
+}
+
+void ServeOutputs::PublishEstimate(StampParts stamp, const core::EstimatorOutput& out,
+                                   ServeLog* log) {
+  for (std::size_t l = 0; l < limb_builders_.size(); ++l) {
+    JointStateBuilder& b = *limb_builders_[l];
+    std::span<double> effort = b.effort();
+    for (std::size_t i = 0; i < effort.size(); ++i) {
+      effort[i] = out.external_joint_torques[limb_joints_[l][i]];
+    }
+    b.SetStamp(stamp);
+    if (limb_writers_[l].Write(b.message()) < 0) {
+      log->Line(LogKey::kPublish, "cannot publish on %s", limb_writers_[l].topic_name().c_str());
+    }
+  }
+  std::span<double> torque = torque_builder_->effort();
+  for (std::size_t j = 0; j < torque.size(); ++j) {
+    torque[j] = out.joint_torques[static_cast<Eigen::Index>(j)];
+  }
+  torque_builder_->SetStamp(stamp);
+  (void)torque_writer_.Write(torque_builder_->message());
+  const std::size_t ncontacts = std::min(contacts_.size(), out.contact_wrenches.size());
+  for (std::size_t k = 0; k < ncontacts; ++k) {
+    contacts_[k]->builder.Set(stamp, out.contact_wrenches[k]);
+    (void)contacts_[k]->writer.Write(contacts_[k]->builder.message());
+  }
+}
+
+void ServeOutputs::PublishSetpoints(StampParts stamp, const core::ControlCycle& control,
+                                    ServeLog* log) {
+  for (std::size_t l = 0; l < setpoint_writers_.size(); ++l) {
+    std::span<double> u = setpoint_builders_[l]->data();
+    const core::VecX& v = control.joint_voltages(l);
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      u[i] = v[static_cast<Eigen::Index>(i)];
+    }
+    if (setpoint_writers_[l].Write(setpoint_builders_[l]->message()) < 0) {
+      log->Line(LogKey::kPublish, "cannot publish on %s",
+                setpoint_writers_[l].topic_name().c_str());
+    }
+  }
+  done_.stamp = {stamp.sec, stamp.nanosec};
+  (void)done_writer_.Write(done_);
+}
+
+}  // namespace wbe::service::dds

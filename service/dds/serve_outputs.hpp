@@ -1,0 +1,73 @@
+#pragma once
+/// `wbe serve`'s outputs: per-limb tau_e, every joint's torque, one WrenchStamped per active
+/// contact, per-limb setpoints and the setpoints_done stamp, each message built in buffers
+/// sized at setup (docs/dds.md, "Topics").
+///
+/// Setup: the constructor and SetContacts (throw DdsError). Cycle: Publish*.
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "service/config.hpp"
+#include "service/dds/dds.hpp"
+#include "service/dds/messages.hpp"
+#include "service/dds/serve_log.hpp"
+#include "service/dds/types.hpp"
+#include "wbe/core/control_cycle.hpp"
+#include "wbe/core/estimator.hpp"
+
+namespace wbe::service::dds {
+
+struct Topics;
+
+class ServeOutputs {
+ public:
+  ServeOutputs(const Participant& participant, const Topics& topics, const Config& config,
+               const core::Model& model);
+
+  /// Setup: one writer and message per contact (at start and after set_contacts).
+  void SetContacts(std::span<const core::Contact> contacts);
+  [[nodiscard]] const std::vector<std::string>& contact_names() const { return contact_names_; }
+
+  /// Cycle: per-limb tau_e, all joint torques and the contact wrenches of `out`, stamped.
+  void PublishEstimate(StampParts stamp, const core::EstimatorOutput& out, ServeLog* log);
+  /// Cycle: every limb's joint-space setpoints from `control` (zeros for a limb without a
+  /// controller), then `stamp` on setpoints_done (Float64MultiArray has no header; the
+  /// lock-step plant waits for this stamp).
+  void PublishSetpoints(StampParts stamp, const core::ControlCycle& control, ServeLog* log);
+
+  /// The setpoints last published for limb l.
+  [[nodiscard]] std::span<const double> setpoints(std::size_t l) const {
+    return setpoint_builders_[l]->data();
+  }
+
+ private:
+  struct ContactOut {
+    Writer<msg::WrenchStamped> writer;
+    WrenchStampedBuilder builder;
+    ContactOut(const Participant& p, const std::string& topic, const QosSpec& qos,
+               const std::string& frame)
+        : writer(p, topic, qos), builder(frame) {}
+  };
+
+  const Participant& participant_;
+  const Topics& topics_;
+  const core::Model& model_;
+  QosSpec qos_;
+  Writer<msg::JointState> torque_writer_;
+  std::unique_ptr<JointStateBuilder> torque_builder_;
+  std::vector<Writer<msg::JointState>> limb_writers_;
+  std::vector<std::unique_ptr<JointStateBuilder>> limb_builders_;
+  std::vector<std::vector<int>> limb_joints_;  ///< per limb: model joint indices
+  std::vector<Writer<msg::Float64MultiArray>> setpoint_writers_;
+  std::vector<std::unique_ptr<Float64ArrayBuilder>> setpoint_builders_;
+  std::vector<std::unique_ptr<ContactOut>> contacts_;
+  std::vector<std::string> contact_names_;
+  Writer<msg::Header> done_writer_;
+  char empty_[1] = "";
+  msg::Header done_{{0, 0u}, empty_};
+};
+
+}  // namespace wbe::service::dds
