@@ -5,6 +5,7 @@ add_library(wbe_service
   model_loading.cpp
   table.cpp
   config.cpp
+  signals.cpp
   replay.cpp
   replay_command.cpp
   replay_input.cpp

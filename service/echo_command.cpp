@@ -2,9 +2,7 @@
 /// (docs/dds.md). The type follows from the topic's name.
 
 #include <CLI/CLI.hpp>
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -14,6 +12,7 @@
 #include "service/config.hpp"
 #include "service/dds/serve.hpp"
 #include "service/dds/types.hpp"
+#include "service/signals.hpp"
 
 namespace wbe::service {
 
@@ -21,9 +20,6 @@ namespace {
 
 using nlohmann::ordered_json;
 namespace msg = dds::msg;
-
-std::atomic<bool> g_echo_stop{false};
-extern "C" void OnEchoStop(int /*signal*/) { g_echo_stop.store(true); }
 
 struct EchoOptions {
   std::string topic;
@@ -159,7 +155,7 @@ void Echo(const dds::Participant& participant, const std::string& topic, const E
   dds_sample_info_t info{};
   long printed = 0;
   const auto start = std::chrono::steady_clock::now();
-  while (!g_echo_stop.load()) {
+  while (!StopRequested()) {
     (void)waitset.Wait(DDS_MSECS(50));
     while (reader.Take(&sample, &info) == 1) {
       ordered_json line;
@@ -181,6 +177,7 @@ void Echo(const dds::Participant& participant, const std::string& topic, const E
 }
 
 void RunEcho(const EchoOptions& o) {
+  const StopSignals signals;  // first, so that a signal during setup is not lost
   Config config = o.config.empty() ? LoadDefaultConfig() : LoadConfig(o.config);
   if (o.domain >= 0) {
     config.dds.domain_id = o.domain;
@@ -191,9 +188,6 @@ void RunEcho(const EchoOptions& o) {
     topic = config.dds.topic_prefix + topic;
   }
   dds::Participant participant(config.dds.domain_id);
-  g_echo_stop.store(false);
-  std::signal(SIGINT, OnEchoStop);
-  std::signal(SIGTERM, OnEchoStop);
   const std::string name = topic;
   if (EndsWith(name, "/status")) {
     Echo<msg::EstimatorStatus>(participant, topic, o);
@@ -220,8 +214,6 @@ void RunEcho(const EchoOptions& o) {
         "<limb>/setpoints, <limb>/external_torques, joint_torques, contacts/<frame>) or an "
         "input (joint_states, imu, ft/<sensor>)");
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
 }
 
 }  // namespace

@@ -1,9 +1,8 @@
 /// `wbe serve`: the estimation service on DDS (service/dds/serve.hpp, docs/dds.md). Runs until
-/// SIGINT or SIGTERM, then deletes every DDS entity and prints a summary.
+/// SIGINT or SIGTERM (service/signals.hpp), then deletes every DDS entity, prints a summary
+/// naming the signal and exits 0: stopping is how a service ends, not a failure.
 
 #include <CLI/CLI.hpp>
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -12,14 +11,11 @@
 #include "service/commands.hpp"
 #include "service/config.hpp"
 #include "service/dds/serve.hpp"
+#include "service/signals.hpp"
 
 namespace wbe::service {
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-
-extern "C" void OnStopSignal(int /*signal*/) { g_stop.store(true); }
 
 struct ServeOptions {
   std::string config;
@@ -27,6 +23,7 @@ struct ServeOptions {
 };
 
 void RunServe(const ServeOptions& options) {
+  const StopSignals signals;  // first, so that a signal during setup is not lost
   Config config = options.config.empty() ? LoadDefaultConfig() : LoadConfig(options.config);
   if (options.domain >= 0) {
     config.dds.domain_id = options.domain;
@@ -34,27 +31,22 @@ void RunServe(const ServeOptions& options) {
   const core::Model model =
       core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config));
   ValidateAgainstModel(config, model);
-  g_stop.store(false);
   dds::Service service(config, model, stderr);
-  std::signal(SIGINT, OnStopSignal);
-  std::signal(SIGTERM, OnStopSignal);
   std::fprintf(stderr, "wbe serve: %s on DDS domain %d: inputs %s, %s, %s..., outputs under %s\n",
                model.robot_name().c_str(), config.dds.domain_id,
                service.topics().joint_states.c_str(), service.topics().imu.c_str(),
                (config.dds.input_prefix + "ft/").c_str(), config.dds.topic_prefix.c_str());
   std::fflush(stderr);
-  service.Run(g_stop);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  service.Run(StopFlag());
   const dds::ServiceCounters& c = service.counters();
   std::uint64_t dropped = 0;
   for (const std::uint64_t d : c.dropped) {
     dropped += d;
   }
   std::fprintf(stderr,
-               "wbe serve: stopped: %llu estimates, %llu samples dropped, %llu estimator errors, "
-               "%llu stale events\n",
-               static_cast<unsigned long long>(c.estimates),
+               "wbe serve: stopped: %s; %llu estimates, %llu samples dropped, %llu estimator "
+               "errors, %llu stale events\n",
+               SignalName().c_str(), static_cast<unsigned long long>(c.estimates),
                static_cast<unsigned long long>(dropped),
                static_cast<unsigned long long>(c.estimator_errors),
                static_cast<unsigned long long>(c.stale_events));
