@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "service/commands.hpp"
 #include "service/dds/sim_bridge.hpp"
 #include "service/model_loading.hpp"
+#include "service/signals.hpp"
 #include "service/sim_setup.hpp"
 #include "wbe/sim/simulation.hpp"
 
@@ -162,6 +164,8 @@ std::ostream& OpenOutput(const std::string& path, std::unique_ptr<std::ofstream>
 }
 
 void RunSim(const SimOptions& options) {
+  // First, so that a signal during setup is not lost; the loop stops at the next step.
+  const StopSignals signals;
   const SimSetup setup =
       LoadSimSetup(options.scenario, options.model, options.actuators, options.duration);
   const sim::Scenario& scenario = setup.scenario;
@@ -176,8 +180,10 @@ void RunSim(const SimOptions& options) {
       options.truth_log.empty() ? nullptr : &OpenOutput(options.truth_log, &truth_file);
 
   const auto wall_start = std::chrono::steady_clock::now();
-  while (!simulation.done()) {
+  std::int64_t steps = 0;
+  while (!simulation.done() && !StopRequested()) {
     StepOrThrow(simulation, options.scenario);
+    ++steps;
     const sim::SimSample& s = simulation.sample();
     if (s.step % scenario.log_every != 0) {
       continue;
@@ -188,12 +194,12 @@ void RunSim(const SimOptions& options) {
       extra["t"] = s.t;
       extra["sensors"] = SensorRecord(simulation);
       extra["truth"] = TruthRecord(simulation);
-      *truth_log << extra.dump() << '\n';
+      WriteLogLine(*truth_log, extra.dump(), options.realtime);
     } else {
       line["sensors"] = SensorRecord(simulation);
       line["truth"] = TruthRecord(simulation);
     }
-    log << line.dump() << '\n';
+    WriteLogLine(log, line.dump(), options.realtime);
     if (options.realtime) {
       std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(s.t));
     }
@@ -202,8 +208,15 @@ void RunSim(const SimOptions& options) {
   if (!log) {
     throw std::runtime_error(options.log + ": write failed");
   }
+  if (truth_log != nullptr && !truth_log->flush()) {
+    throw std::runtime_error(options.truth_log + ": write failed");
+  }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (StopRequested()) {
+    std::cerr << StoppedSummary("wbe sim", simulation, steps, wall) << '\n';
+    throw CLI::RuntimeError(ExitStatus());
+  }
   std::cerr << "wbe sim: " << scenario.name << ": " << simulation.total_steps() << " steps ("
             << scenario.duration << " s simulated) in " << wall << " s wall, "
             << (wall > 0.0 ? static_cast<double>(simulation.total_steps()) / wall : 0.0)
@@ -240,6 +253,24 @@ void StepOrThrow(sim::Simulation& simulation, const std::string& scenario_file) 
                              std::to_string(simulation.sample().step) +
                              " failed: " + std::string(core::ToString(status)));
   }
+}
+
+void WriteLogLine(std::ostream& out, std::string&& line, bool flush) {
+  line += '\n';
+  out.write(line.data(), static_cast<std::streamsize>(line.size()));
+  if (flush) {
+    out.flush();
+  }
+}
+
+std::string StoppedSummary(const std::string& who, const sim::Simulation& simulation,
+                           std::int64_t steps, double wall) {
+  std::ostringstream text;
+  text << who << ": " << simulation.scenario().name << ": stopped by " << SignalName()
+       << " after " << steps << " steps (" << (steps > 0 ? simulation.sample().t : 0.0)
+       << " s of " << simulation.scenario().duration << " s simulated) in " << wall
+       << " s wall";
+  return text.str();
 }
 
 std::string SimLogLine(const sim::Simulation& simulation) {

@@ -4,6 +4,7 @@
 /// per-limb setpoints from `wbe serve` (<topic_prefix><limb>/setpoints: one voltage per limb
 /// joint, mapped to the motors like the scenario's joint PD). See docs/dds.md.
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -22,6 +23,7 @@
 #include "service/dds/sim_bridge.hpp"
 #include "service/dds/types.hpp"
 #include "service/model_loading.hpp"
+#include "service/signals.hpp"
 #include "service/sim_setup.hpp"
 #include "wbe/sim/simulation.hpp"
 
@@ -34,6 +36,10 @@ using SteadyClock = std::chrono::steady_clock;
 }  // namespace
 
 void RunSimDds(const SimDdsOptions& options) {
+  // First, so that a signal during setup is not lost. A stop (SIGINT/SIGTERM) ends the run at
+  // the next step or wait (PollUntil throws StopRequestedError); the summary names the signal,
+  // the link's destructor deletes the DDS entities, and the exit status is 128 + signal.
+  const StopSignals signals;
   Config config = options.config.empty() ? LoadDefaultConfig() : LoadConfig(options.config);
   if (options.domain >= 0) {
     config.dds.domain_id = options.domain;
@@ -72,12 +78,24 @@ void RunSimDds(const SimDdsOptions& options) {
   std::fprintf(stderr, "wbe sim --dds: %s on domain %d, publishing under %s (%s)\n",
                scenario.name.c_str(), config.dds.domain_id, config.dds.input_prefix.c_str(),
                options.lockstep ? "lock-step" : "real time");
+  auto wall_start = SteadyClock::now();  // from the first step (set again below)
+  std::int64_t steps = 0;
+  auto stopped = [&] {
+    std::fprintf(stderr, "%s\n",
+                 StoppedSummary("wbe sim --dds", simulation, steps,
+                                std::chrono::duration<double>(SteadyClock::now() - wall_start)
+                                    .count())
+                     .c_str());
+    return CLI::RuntimeError(ExitStatus());
+  };
   if (options.lockstep) {
     // Lock-step needs the service, with discovery complete both ways.
     try {
       link.WaitForService(options.lockstep_timeout);
     } catch (const std::runtime_error& e) {
       throw std::runtime_error(std::string("wbe sim --dds --lockstep: ") + e.what());
+    } catch (const StopRequestedError&) {
+      throw stopped();
     }
   }
 
@@ -90,8 +108,8 @@ void RunSimDds(const SimDdsOptions& options) {
       throw std::runtime_error(options.log + ": cannot open for writing");
     }
   }
-  const auto wall_start = SteadyClock::now();
-  while (!simulation.done()) {
+  wall_start = SteadyClock::now();
+  while (!simulation.done() && !StopRequested()) {
     if (nmotors > 0) {
       // Joint-space voltages to the motors, as the scenario's PD; added to its own voltages.
       simulation.actuators()->JointToMotor(link.joint_voltages(), u_motor);
@@ -101,15 +119,22 @@ void RunSimDds(const SimDdsOptions& options) {
       }
     }
     StepOrThrow(simulation, options.scenario);
+    ++steps;
     const sim::SimSample& s = simulation.sample();
     const bool ft_dropped = options.ft_dropout_start >= 0.0 && s.t >= options.ft_dropout_start &&
                             s.t < options.ft_dropout_start + options.ft_dropout_duration;
     if (log) {
-      *log << SimLogLine(simulation) << '\n';
+      WriteLogLine(*log, SimLogLine(simulation), !options.lockstep);
     }
     link.Publish(s, !ft_dropped);
     if (options.lockstep) {
-      if (!link.WaitAnswer(dds::ToStamp(s.t), options.lockstep_timeout)) {
+      bool answered = false;
+      try {
+        answered = link.WaitAnswer(dds::ToStamp(s.t), options.lockstep_timeout);
+      } catch (const StopRequestedError&) {
+        break;
+      }
+      if (!answered) {
         throw std::runtime_error("wbe sim --dds --lockstep: no setpoints on " +
                                  link.topics().setpoints_done + " for step " +
                                  std::to_string(s.step) + " (t = " + std::to_string(s.t) +
@@ -125,6 +150,9 @@ void RunSimDds(const SimDdsOptions& options) {
     if (!*log) {
       throw std::runtime_error(options.log + ": write failed");
     }
+  }
+  if (StopRequested()) {
+    throw stopped();
   }
   const double wall = std::chrono::duration<double>(SteadyClock::now() - wall_start).count();
   std::fprintf(stderr,

@@ -6,7 +6,8 @@
 ///
 /// Setup: the constructor and WaitForService (throw std::runtime_error / DdsError).
 /// Cycle: Publish, WaitAnswer and DrainSetpoints reuse preallocated messages (WaitAnswer
-/// sleeps in 200 us slices).
+/// sleeps in 200 us slices). WaitForService and WaitAnswer throw StopRequestedError on
+/// SIGINT/SIGTERM (see PollUntil).
 
 #include <chrono>
 #include <cstdint>
@@ -20,6 +21,7 @@
 #include "service/dds/messages.hpp"
 #include "service/dds/serve.hpp"
 #include "service/dds/types.hpp"
+#include "service/signals.hpp"
 
 namespace wbe::sim {
 struct SimSample;
@@ -28,11 +30,13 @@ struct SimSample;
 namespace wbe::service::dds {
 
 /// Polls `ready()` every 200 us until it is true (returns true) or `timeout` [s] has passed
-/// (returns false).
+/// (returns false). Throws StopRequestedError when SIGINT/SIGTERM arrives (service/signals.hpp),
+/// so that a command waiting on its peer stops at once.
 template <class F>
 bool PollUntil(F ready, double timeout) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
   while (!ready()) {
+    ThrowIfStopRequested();
     if (std::chrono::steady_clock::now() > end) {
       return false;
     }
