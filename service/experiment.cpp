@@ -17,6 +17,7 @@
 #include "service/config.hpp"
 #include "service/experiment_analysis.hpp"
 #include "service/experiment_rig.hpp"
+#include "service/signals.hpp"
 #include "wbe/core/control.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/sim/simulation.hpp"
@@ -134,6 +135,7 @@ class LocalRig final : public Rig {
   }
 
   void Step() override {
+    ThrowIfStopRequested();  // SIGINT/SIGTERM: unwinds to experiment_command.cpp
     core::Status status = sim_->Step();
     if (status != core::Status::kOk) {
       Fail("plant step", status);

@@ -1,11 +1,14 @@
 /// `wbe experiment NAME --out DIR`: registers the subcommand (the work is in experiment.cpp).
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <system_error>
 
 #include "service/commands.hpp"
 #include "service/experiment.hpp"
+#include "service/signals.hpp"
 
 namespace wbe::service {
 
@@ -45,7 +48,19 @@ void AddExperimentCommand(CLI::App& app) {
                   "--dds: seconds to wait for wbe serve (discovery, each step)")
       ->check(CLI::Range(0.1, 600.0));
   cmd->callback([options] {
-    const auto summary = RunExperiment(*options);
+    // SIGINT/SIGTERM stops the run at the next rig step (StopRequestedError): no summary.json
+    // (a stale one is removed, so the directory never looks finished), CSV files possibly
+    // partial, exit status 128 + signal.
+    const StopSignals signals;
+    try {
+      (void)RunExperiment(*options);
+    } catch (const StopRequestedError& stop) {
+      std::error_code ignored;
+      std::filesystem::remove(options->out / "summary.json", ignored);
+      std::cerr << "wbe experiment " << options->name << ": " << stop.what()
+                << " before the end; no summary.json in " << options->out.string() << '\n';
+      throw CLI::RuntimeError(ExitStatus(stop.signal()));
+    }
     std::cout << "wbe experiment " << options->name << ": wrote " << options->out.string()
               << "/summary.json\n";
   });

@@ -19,6 +19,7 @@
 #include "service/dds/serve.hpp"
 #include "service/dds/types.hpp"
 #include "service/experiment_rig.hpp"
+#include "service/signals.hpp"
 #include "wbe/sim/simulation.hpp"
 
 namespace wbe::service::experiment {
@@ -159,6 +160,7 @@ class DdsRig final : public Rig {
   }
 
   void Step() override {
+    ThrowIfStopRequested();  // SIGINT/SIGTERM (the waits below throw it too)
     const core::Status status = sim_->Step();
     if (status != core::Status::kOk) {
       Fail("plant step failed: " + std::string(core::ToString(status)));

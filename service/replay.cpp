@@ -18,6 +18,7 @@
 #include "service/config.hpp"
 #include "service/replay_input.hpp"
 #include "service/replay_output.hpp"
+#include "service/signals.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/model.hpp"
 #include "wbe/core/resolver.hpp"
@@ -636,6 +637,10 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
   std::size_t line_number = 0;
 
   while (true) {
+    if (StopRequested()) {  // SIGINT/SIGTERM under wbe replay's StopSignals: between chunks
+      summary.stop_signal = StopSignal();
+      break;
+    }
     const std::vector<std::string_view>& lines = reader.Next();
     if (lines.empty()) {
       break;
@@ -768,7 +773,10 @@ int RunReplayCommand(const ReplayOptions& options, std::ostream& err) {
       out = &output_file;
     }
     const ReplaySummary summary = RunReplay(options, *in, input_name, *out, err);
-    err << "wbe replay: " << summary.lines << " lines, " << summary.rejected << " rejected, "
+    err << "wbe replay: "
+        << (summary.stop_signal != 0 ? "stopped by " + SignalName(summary.stop_signal) + " after "
+                                     : "")
+        << summary.lines << " lines, " << summary.rejected << " rejected, "
         << summary.flagged << " flagged; " << summary.threads << " thread"
         << (summary.threads == 1 ? "" : "s") << (summary.sequential ? " (sequential)" : "")
         << ", " << FormatSeconds(summary.seconds) << " s\n";

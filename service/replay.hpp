@@ -44,8 +44,17 @@ struct ReplaySummary {
   int threads = 1;           ///< threads that estimated
   bool sequential = false;   ///< samples were dependent (filters), so estimated in order
   double seconds = 0.0;      ///< wall time of the loop
-  /// 0 when every line was estimated cleanly, 1 otherwise (the spec's "non-zero").
-  [[nodiscard]] int ExitCode() const { return rejected + flagged > 0 ? 1 : 0; }
+  /// The signal (SIGINT, SIGTERM) that stopped the run between two chunks, 0 if none: `lines`
+  /// output lines were written, each complete (service/signals.hpp).
+  int stop_signal = 0;
+  /// 128 + stop_signal when stopped; else 0 when every line was estimated cleanly, 1 otherwise
+  /// (the spec's "non-zero").
+  [[nodiscard]] int ExitCode() const {
+    if (stop_signal != 0) {
+      return 128 + stop_signal;
+    }
+    return rejected + flagged > 0 ? 1 : 0;
+  }
 };
 
 /// Setup + run over open streams; `input_name` names the input in messages. Line-level

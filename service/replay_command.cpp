@@ -8,6 +8,7 @@
 
 #include "service/commands.hpp"
 #include "service/replay.hpp"
+#include "service/signals.hpp"
 
 namespace wbe::service {
 
@@ -85,6 +86,9 @@ void AddReplayCommand(CLI::App& app) {
       options.contacts = SplitCommas(flags->contacts);
     }
     options.progress = isatty(STDERR_FILENO) != 0;
+    // SIGINT/SIGTERM: stop between chunks; the lines written are complete, the summary says
+    // "stopped by SIGINT", the exit status is 128 + signal.
+    const StopSignals signals;
     const int code = RunReplayCommand(options, std::cerr);
     if (code != 0) {
       throw CLI::RuntimeError(code);  // diagnostics already printed
