@@ -9,6 +9,7 @@ import csv
 import json
 import os
 import sys
+import textwrap
 
 try:
     import matplotlib
@@ -33,6 +34,23 @@ def col(rows, key):
     return [float(r[key]) for r in rows]
 
 
+def fitted(text, width_in, fontsize):
+    """`text` wrapped to lines that fit `width_in` inches at `fontsize` points (a character is
+    at most about 0.6 em wide)."""
+    return textwrap.fill(text, max(20, int(width_in * 72.0 / (0.6 * fontsize))))
+
+
+def set_title(ax, text, fontsize=12.0):
+    """An axes title that fits the axes (wrapped; tight_layout then makes room)."""
+    width = ax.get_position().width * ax.figure.get_figwidth()
+    ax.set_title(fitted(text, width, fontsize), fontsize=fontsize)
+
+
+def set_suptitle(fig, text, fontsize=12.0):
+    """A figure title that fits the figure."""
+    fig.suptitle(fitted(text, 0.95 * fig.get_figwidth(), fontsize), fontsize=fontsize)
+
+
 def bode(ax_mag, ax_phase, f, series, title):
     for label, mag, phase, style in series:
         ax_mag.semilogx(f, mag, style, label=label)
@@ -40,7 +58,7 @@ def bode(ax_mag, ax_phase, f, series, title):
     ax_mag.set_ylabel("gain [dB] (N m / V)")
     ax_phase.set_ylabel("phase [deg]")
     ax_phase.set_xlabel("frequency [Hz]")
-    ax_mag.set_title(title)
+    set_title(ax_mag, title)
     for ax in (ax_mag, ax_phase):
         ax.grid(True, which="both", alpha=0.3)
         ax.set_xlim(1.0, 13.0)
@@ -53,7 +71,7 @@ def identify_elbow(out):
     seeds = [k[: -len("_gain_db")] for k in rows[0] if k.endswith("_gain_db")]
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
     bode(a1, a2, f, [(s, col(rows, s + "_gain_db"), col(rows, s + "_phase_deg"), "-") for s in seeds],
-         "P(s): elbow motor voltage u -> elbow torque tau (eq. 12), one line per noise seed")
+         "P(s): elbow motor voltage u -> elbow torque tau (eq.\u00a012), one line per noise seed")
     summary = json.load(open(os.path.join(out, "summary.json")))
     a1.axvline(summary["resonance_hz"], color="k", ls=":", lw=1)
     fig.tight_layout()
@@ -68,7 +86,7 @@ def identify_elbow(out):
     a2.set_ylabel("tau [N m]")
     a2.set_xlabel("time [s]")
     a2.legend(fontsize=8)
-    a1.set_title("Identification input and output (seed 1)")
+    set_title(a1, "Identification input and output (seed 1)")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "identify_elbow_timeseries.png"), dpi=120)
 
@@ -100,7 +118,7 @@ def torque_tracking(out):
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("time [s]")
-    axes[0].set_title("Torque tracking under impedance (k_d = 0.6 N m/rad), right arm")
+    set_title(axes[0], "Torque tracking under impedance (k_d = 0.6 N m/rad), right arm")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "torque_tracking.png"), dpi=120)
 
@@ -124,12 +142,12 @@ def stiffness(out):
         ax.plot(xs, [lo * v + c for v in xs], "r--", lw=0.8, label="95 % CI")
         ax.plot(xs, [hi * v + c for v in xs], "r--", lw=0.8)
         ax.plot(xs, [kd9 * v for v in xs], "k-", lw=0.8, label=f"desired k_d = {kd9}")
-        ax.set_title(j, fontsize=9)
+        set_title(ax, j, fontsize=9)
         ax.set_xlabel("q - q_d [rad]")
         ax.set_ylabel("tau_ext [N m]")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("Stiffness at q_d = [-30, 37, 6, 73] deg")
+    set_suptitle(fig, "Stiffness at q_d = [-30, 37, 6, 73] deg")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "stiffness_fit.png"), dpi=120)
     # Fig. 10: measured against desired for every k_d.
@@ -141,12 +159,12 @@ def stiffness(out):
             xs = [-0.3, 0.3]
             ax.plot(xs, [kd * v for v in xs], color + "-", lw=1, label=f"desired {kd}")
             ax.plot(xs, [k * v for v in xs], color + "--", lw=1, label=f"measured {k:.4f}")
-        ax.set_title(j, fontsize=9)
+        set_title(ax, j, fontsize=9)
         ax.set_xlabel("q - q_d [rad]")
         ax.set_ylabel("tau [N m]")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=6)
-    fig.suptitle("Desired (solid) and measured (dashed) stiffness")
+    set_suptitle(fig, "Desired (solid) and measured (dashed) stiffness")
     fig.tight_layout()
     fig.savefig(os.path.join(out, "stiffness_lines.png"), dpi=120)
 
