@@ -36,3 +36,14 @@ add_test(NAME dds.experiment_over_dds
           $<TARGET_FILE:wbe> 41)
 set_tests_properties(dds.experiment_over_dds PROPERTIES
   ENVIRONMENT "${WBE_DDS_LOOPBACK}" TIMEOUT 900 LABELS control)
+
+# scripts/run.sh stops within 2 s, each wbe on SIGINT with its summary, nothing orphaned
+# (issue 17): Ctrl-C (SIGINT to its process group; domain 201) and the view exiting first (202).
+foreach(mode_domain "sigint;201" "view_exits;202")
+  list(GET mode_domain 0 mode)
+  list(GET mode_domain 1 domain)
+  add_test(NAME demo.stop_${mode}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/demo_stop_test.py
+            ${PROJECT_SOURCE_DIR}/scripts/run.sh $<TARGET_FILE:wbe> ${domain} ${mode})
+  set_tests_properties(demo.stop_${mode} PROPERTIES TIMEOUT 300 LABELS "demo;dds")
+endforeach()
