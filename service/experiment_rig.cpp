@@ -9,6 +9,7 @@
 #include "service/experiment_common.hpp"
 #include "service/experiment_rig.hpp"
 #include "service/plant_estimation.hpp"
+#include "service/signals.hpp"
 #include "wbe/core/control_cycle.hpp"
 #include "wbe/core/cycle.hpp"
 #include "wbe/sim/simulation.hpp"
@@ -73,6 +74,7 @@ class LocalRig final : public Rig {
   }
 
   void Step() override {
+    ThrowIfStopRequested();  // SIGINT/SIGTERM: unwinds to experiment_command.cpp
     core::Status status = sim_->Step();
     if (status != core::Status::kOk) {
       Fail("plant step", status);

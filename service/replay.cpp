@@ -19,6 +19,7 @@
 #include "service/replay_input.hpp"
 #include "service/replay_output.hpp"
 #include "wbe/core/cycle.hpp"
+#include "service/signals.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/model.hpp"
 #include "wbe/core/resolver.hpp"
@@ -630,6 +631,10 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
   std::size_t line_number = 0;
 
   while (true) {
+    if (StopRequested()) {  // SIGINT/SIGTERM under wbe replay's StopSignals: between chunks
+      summary.stop_signal = StopSignal();
+      break;
+    }
     const std::vector<std::string_view>& lines = reader.Next();
     if (lines.empty()) {
       break;
@@ -743,7 +748,10 @@ int RunReplayCommand(const ReplayOptions& options, std::ostream& err) {
       out = &output_file;
     }
     const ReplaySummary summary = RunReplay(options, *in, input_name, *out, err);
-    err << "wbe replay: " << summary.lines << " lines, " << summary.rejected << " rejected, "
+    err << "wbe replay: "
+        << (summary.stop_signal != 0 ? "stopped by " + SignalName(summary.stop_signal) + " after "
+                                     : "")
+        << summary.lines << " lines, " << summary.rejected << " rejected, "
         << summary.flagged << " flagged; " << summary.threads << " thread"
         << (summary.threads == 1 ? "" : "s") << (summary.sequential ? " (sequential)" : "")
         << ", " << FormatSeconds(summary.seconds) << " s\n";
