@@ -11,8 +11,6 @@
 #include <numbers>
 #include <sstream>
 
-#include "wbe/core/resolver.hpp"
-
 namespace wbe::sim {
 
 using core::Transform;
@@ -175,7 +173,8 @@ std::vector<UrdfCollision> ReadUrdfCollisions(const std::filesystem::path& urdf)
   return out;
 }
 
-std::filesystem::path ResolveMeshUri(const std::string& uri, const std::filesystem::path& urdf) {
+std::filesystem::path ResolveMeshUri(const std::string& uri, const std::filesystem::path& urdf,
+                                     const std::vector<std::filesystem::path>& package_roots) {
   namespace fs = std::filesystem;
   const fs::path urdf_dir = fs::absolute(urdf).parent_path();
   constexpr std::string_view kPackage = "package://";
@@ -206,9 +205,8 @@ std::filesystem::path ResolveMeshUri(const std::string& uri, const std::filesyst
       break;
     }
   }
-  for (const fs::path& robots : core::RobotSearchDirectories()) {
-    // <share>/iCub/robots -> <share>/PACKAGE
-    roots.push_back(robots.parent_path().parent_path() / package);
+  for (const fs::path& root : package_roots) {
+    roots.push_back(root / package);
   }
   std::string tried;
   for (const fs::path& root : roots) {

@@ -464,7 +464,7 @@ void Plant::BuildUrdfColliders(const std::vector<btCompoundShape*>& compounds) {
       case UrdfCollision::Kind::kMesh: {
         std::string failure;
         try {
-          info.mesh = ResolveMeshUri(c.uri, urdf);
+          info.mesh = ResolveMeshUri(c.uri, urdf, options_.package_roots);
           const auto hull = LoadHull(info.mesh, c.scale, options_.hull_directions);
           info.kind = LinkCollider::Kind::kMeshHull;
           info.hull_points = hull->points;

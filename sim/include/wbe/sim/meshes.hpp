@@ -57,11 +57,13 @@ struct UrdfCollision {
 std::vector<UrdfCollision> ReadUrdfCollisions(const std::filesystem::path& urdf);
 
 /// Setup: the file a mesh URI names. `package://PKG/rest` is looked for beside the URDF's
-/// ancestors (an ancestor named PKG, or PKG or share/PKG inside an ancestor) and then in the
-/// model search directories of core::RobotSearchDirectories (`<share>/iCub/robots` gives
-/// `<share>/PKG`); `file://` URIs and absolute paths are used as they are; a relative path is
+/// ancestors (an ancestor named PKG, or PKG or share/PKG inside an ancestor; this finds the
+/// meshes of an installed icub-models tree) and then as `<root>/PKG/rest` for each of
+/// `package_roots` in order (directories holding packages, e.g. `<prefix>/share`, given by the
+/// application); `file://` URIs and absolute paths are used as they are; a relative path is
 /// relative to the URDF's directory. Throws MeshError naming the URI and every place tried.
-std::filesystem::path ResolveMeshUri(const std::string& uri, const std::filesystem::path& urdf);
+std::filesystem::path ResolveMeshUri(const std::string& uri, const std::filesystem::path& urdf,
+                                     const std::vector<std::filesystem::path>& package_roots = {});
 
 /// Setup: a reduced convex hull of a point cloud: the support point (the point farthest along
 /// the direction; ties to the lowest index) for each of `directions` directions spread over

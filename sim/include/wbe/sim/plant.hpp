@@ -78,6 +78,9 @@ struct PlantOptions {
   /// a box with the link's inertia when a mesh is missing or unreadable (with a warning).
   bool urdf_colliders = true;
   int hull_directions = 128;
+  /// Where `package://PKG/...` mesh URIs are looked for after the URDF's ancestors: directories
+  /// holding packages (ResolveMeshUri).
+  std::vector<std::filesystem::path> package_roots;
   std::vector<BoxCollider> boxes;
   std::optional<CompliantWall> wall;
   bool joint_limits = true;  ///< Bullet joint-limit constraints at the URDF limits
