@@ -7,10 +7,19 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+option(WBE_BUILD_SIM "Build wbe::sim, the Bullet iCub plant (needs Bullet, yaml-cpp)" ON)
+option(WBE_BUILD_SERVICE
+       "Build the wbe program (needs wbe::sim, Cyclone DDS, CLI11, nlohmann_json, yaml-cpp, OpenMP)"
+       ON)
 option(WBE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(WBE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(WBE_WERROR "Treat warnings as errors (the ci preset turns this on)" OFF)
 option(WBE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+if(WBE_BUILD_SERVICE AND NOT WBE_BUILD_SIM)
+  message(FATAL_ERROR "WBE_BUILD_SERVICE=ON needs WBE_BUILD_SIM=ON (`wbe sim` and `wbe "
+                      "experiment` run the plant); turn both off for the libraries alone")
+endif()
 
 # One interface target carries the project's warning and sanitizer flags.
 add_library(wbe_warnings INTERFACE)
@@ -26,26 +35,36 @@ if(WBE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# wbe::core's dependencies, always needed. tinyxml and console_bridge come with urdfdom (Debian's
+# liburdfdom-dev depends on them); core uses them directly.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
-find_package(OpenMP REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(CycloneDDS REQUIRED)
+
+if(WBE_BUILD_SIM)
+  pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+  find_package(yaml-cpp REQUIRED)
+endif()
+if(WBE_BUILD_SERVICE)
+  find_package(OpenMP REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(CycloneDDS REQUIRED)
+endif()
 
 add_subdirectory(core)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
+if(WBE_BUILD_SIM)
   add_subdirectory(sim)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
+if(WBE_BUILD_SERVICE)
   add_subdirectory(idl)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/service/CMakeLists.txt)
   add_subdirectory(service)
+endif()
+# The robot-model resolver is the applications' (the program, tests, benchmarks), not core's.
+if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE OR WBE_BUILD_TESTS OR WBE_BUILD_BENCHMARKS)
+  add_subdirectory(resolver)
 endif()
 
 if(WBE_BUILD_TESTS)
@@ -57,7 +76,5 @@ endif()
 
 if(WBE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-    add_subdirectory(bench)
-  endif()
+  add_subdirectory(bench)
 endif()

@@ -3,7 +3,8 @@
 # wbe's core dynamics on iCubGenova04 (and, with --dump_reference, wbe's side of the Pinocchio
 # cross-check).
 add_executable(wbe_bench_core core_bench.cpp wbe_reference.cpp)
-target_link_libraries(wbe_bench_core PRIVATE wbe::core benchmark::benchmark wbe::warnings)
+target_link_libraries(wbe_bench_core PRIVATE wbe::core wbe::resolver benchmark::benchmark
+                                             wbe::warnings)
 
 # --- Optional: the same workload on Pinocchio, side by side ------------------------------------
 # Uses the C++ library shipped in Pinocchio's PyPI wheel (`pin`), installed by
@@ -78,6 +79,10 @@ endif()
 
 # The estimator benchmark (owned with core/src/estimator.cpp).
 include(${CMAKE_CURRENT_SOURCE_DIR}/estimator.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/sim.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/control.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)
+if(WBE_BUILD_SIM)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/sim.cmake)
+endif()
+if(WBE_BUILD_SERVICE)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)
+endif()

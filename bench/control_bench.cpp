@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "wbe/core/control.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace {
 
@@ -14,7 +14,7 @@ using namespace wbe::core;
 
 const Model& Icub() {
   static const std::unique_ptr<Model> model =
-      std::make_unique<Model>(Model::FromUrdfFile(ResolveRobotModel("iCubGenova04")));
+      std::make_unique<Model>(Model::FromUrdfFile(wbe::resolver::ResolveRobotModel("iCubGenova04")));
   return *model;
 }
 

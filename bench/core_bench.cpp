@@ -27,7 +27,7 @@
 #include "bench_inputs.hpp"
 #include "wbe/core/dynamics.hpp"
 #include "wbe/core/model.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 #include "wbe_reference.hpp"
 
 namespace {
@@ -49,7 +49,7 @@ struct Setup {
 };
 
 Setup MakeSetup(const ModelOptions& options) {
-  const std::filesystem::path urdf = wbe::core::ResolveRobotModel(wbe::bench::kRobot);
+  const std::filesystem::path urdf = wbe::resolver::ResolveRobotModel(wbe::bench::kRobot);
   Setup s{
       Model::FromUrdfFile(urdf, options), VecX(), VecX(), VecX(), BaseMotion(), wbe::core::kNone};
   const int nq = s.model.nq();
@@ -226,7 +226,7 @@ int DumpReference(const std::string& which) {
                  which.c_str());
     return 1;
   }
-  const std::filesystem::path urdf = wbe::core::ResolveRobotModel(wbe::bench::kRobot);
+  const std::filesystem::path urdf = wbe::resolver::ResolveRobotModel(wbe::bench::kRobot);
   std::ostringstream text;
   wbe::bench::WriteReference(text,
                              wbe::bench::ComputeWbeReference(urdf.string(), which == "floating"));

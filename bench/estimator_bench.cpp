@@ -13,7 +13,7 @@
 
 #include "wbe/core/dynamics.hpp"
 #include "wbe/core/estimator.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::core {
 namespace {
@@ -22,9 +22,9 @@ const Model& Icub(bool six_sensors) {
   static const Model four = [] {
     ModelOptions options;
     options.sensors = std::vector<std::string>{"l_arm_ft", "r_arm_ft", "l_leg_ft", "r_leg_ft"};
-    return Model::FromUrdfFile(ResolveRobotModel("iCubGenova04"), options);
+    return Model::FromUrdfFile(resolver::ResolveRobotModel("iCubGenova04"), options);
   }();
-  static const Model six = Model::FromUrdfFile(ResolveRobotModel("iCubGenova04"));
+  static const Model six = Model::FromUrdfFile(resolver::ResolveRobotModel("iCubGenova04"));
   return six_sensors ? six : four;
 }
 

@@ -15,7 +15,7 @@
 #include <memory>
 
 #include "wbe/core/model.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 #include "wbe/sim/plant.hpp"
 #include "wbe/sim/simulation.hpp"
 
@@ -26,7 +26,7 @@ using wbe::core::VecX;
 
 const Model& Icub() {
   static const auto model =
-      std::make_unique<Model>(Model::FromUrdfFile(wbe::core::ResolveRobotModel("iCubGenova04")));
+      std::make_unique<Model>(Model::FromUrdfFile(wbe::resolver::ResolveRobotModel("iCubGenova04")));
   return *model;
 }
 

@@ -1,10 +1,11 @@
-# wbe_core: model, kinematics, dynamics, estimator, controllers. Eigen and urdfdom only.
+# wbe_core: model, kinematics, dynamics, estimator, controllers. Eigen and urdfdom only; it loads
+# a URDF from a path or a string and never searches for robots (that is resolver/, the
+# applications').
 add_library(wbe_core
   src/spatial.cpp
   src/urdf_loader.cpp
   src/model.cpp
   src/dynamics.cpp
-  src/resolver.cpp
   src/estimator.cpp
   src/control.cpp)
 add_library(wbe::core ALIAS wbe_core)
@@ -12,5 +13,5 @@ target_include_directories(wbe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(wbe_core
   PUBLIC Eigen3::Eigen
-  PRIVATE wbe::warnings urdfdom::urdfdom_model PkgConfig::TINYXML PkgConfig::CONSOLE_BRIDGE)
-target_compile_definitions(wbe_core PRIVATE WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  PRIVATE wbe::warnings urdfdom::urdfdom_model PkgConfig::TINYXML
+          PkgConfig::CONSOLE_BRIDGE)

@@ -18,7 +18,7 @@ add_library(wbe::service ALIAS wbe_service)
 target_include_directories(wbe_service PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_link_libraries(wbe_service
-  PUBLIC wbe::core CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC wbe::core wbe::resolver CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE wbe::warnings yaml-cpp OpenMP::OpenMP_CXX wbe::sim)
 
 # config/icub.yaml compiled into the binary (service/config.hpp: EmbeddedDefaultConfigText).

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::service {
 
@@ -621,7 +621,7 @@ std::filesystem::path ResolveModelPath(const Config& config) {
     throw ConfigError(config.source + ": robot.model: no robot model given");
   }
   try {
-    return core::ResolveRobotModel(config.robot.model);
+    return resolver::ResolveRobotModel(config.robot.model);
   } catch (const std::exception& e) {
     throw ConfigError(config.robot.model_where.Describe() + ": " + e.what());
   }

@@ -87,7 +87,7 @@ struct Config {
   std::filesystem::path base_directory;
 
   struct Robot {
-    /// A robot name (resolved by core::ResolveRobotModel) or a URDF path; a relative path has
+    /// A robot name (resolved by resolver::ResolveRobotModel) or a URDF path; a relative path has
     /// already been made relative to base_directory. Empty: not given.
     std::string model;
     ConfigLocation model_where;
@@ -136,7 +136,7 @@ Config LoadDefaultConfig();
 /// The six limbs with the iCub joint names (what a file that omits `limbs` gets).
 std::vector<LimbConfig> DefaultIcubLimbs();
 
-/// Setup: resolves robot.model with core::ResolveRobotModel; throws ConfigError naming the file
+/// Setup: resolves robot.model with resolver::ResolveRobotModel; throws ConfigError naming the file
 /// and line when it is not given or not found.
 std::filesystem::path ResolveModelPath(const Config& config);
 

@@ -4,7 +4,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::service {
 namespace {
@@ -20,7 +20,7 @@ std::string JoinAll(const std::vector<std::string>& names) {
 }  // namespace
 
 core::Model LoadModel(const ModelRequest& request) {
-  const std::filesystem::path urdf = core::ResolveRobotModel(request.robot_or_path);
+  const std::filesystem::path urdf = resolver::ResolveRobotModel(request.robot_or_path);
 
   core::ModelOptions options;
   options.base_link = request.base_frame;

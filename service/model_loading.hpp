@@ -17,7 +17,7 @@ struct ModelRequest {
   std::string base_frame;  ///< the floating-base link; empty means the URDF root
 };
 
-/// Setup: resolves the robot (core::ResolveRobotModel), builds the model, and checks that every
+/// Setup: resolves the robot (resolver::ResolveRobotModel), builds the model, and checks that every
 /// requested sensor exists. Throws std::runtime_error / core::ModelError naming the URDF file and
 /// the offending sensor or link.
 core::Model LoadModel(const ModelRequest& request);

@@ -20,7 +20,7 @@
 #include "service/replay_output.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/model.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::service {
 
@@ -134,7 +134,7 @@ ReplaySetup Setup(const ReplayOptions& options) {
   std::filesystem::path urdf;
   if (!options.model.empty()) {
     try {
-      urdf = core::ResolveRobotModel(options.model);
+      urdf = resolver::ResolveRobotModel(options.model);
     } catch (const std::exception& e) {
       throw ReplayError(std::string("--model: ") + e.what());
     }

@@ -1,6 +1,6 @@
 # wbe_sim: the Bullet iCub plant, actuators, sensors and scenarios (see docs/sim.md).
 # Depends on wbe::core, Bullet (double precision) and yaml-cpp (scenario and actuator files).
-pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+# (Both are found by the top-level CMakeLists.txt when WBE_BUILD_SIM is on.)
 
 add_library(wbe_sim
   src/actuators.cpp

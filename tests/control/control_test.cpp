@@ -12,7 +12,7 @@
 
 #include "common/heap_counter.hpp"
 #include "wbe/core/control.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 #include "wbe/sim/actuators.hpp"
 
 namespace wbe::core {
@@ -22,7 +22,7 @@ constexpr double kPi = std::numbers::pi;
 
 const Model& Icub() {
   static const std::unique_ptr<Model> model =
-      std::make_unique<Model>(Model::FromUrdfFile(ResolveRobotModel("iCubGenova04")));
+      std::make_unique<Model>(Model::FromUrdfFile(resolver::ResolveRobotModel("iCubGenova04")));
   return *model;
 }
 

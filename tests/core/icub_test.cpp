@@ -1,4 +1,4 @@
-/// Identities on the official iCub models (icub-models, found by ResolveRobotModel), with
+/// Identities on the official iCub models (icub-models, found by resolver::ResolveRobotModel), with
 /// seeded random q, dq, ddq and base motion:
 ///  * every robot in the package loads, with the joint, sensor and mass counts of its URDF;
 ///  * iCubGenova04's counts (issue 2);

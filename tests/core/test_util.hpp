@@ -17,7 +17,7 @@
 
 #include "wbe/core/dynamics.hpp"
 #include "wbe/core/model.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::core::test {
 
@@ -28,7 +28,7 @@ inline std::filesystem::path FixturePath(const std::string& name) {
 
 /// The official model.urdf of a robot in the icub-models package (e.g. "iCubGenova04").
 inline std::filesystem::path RobotUrdf(const std::string& robot) {
-  return ResolveRobotModel(robot);
+  return resolver::ResolveRobotModel(robot);
 }
 
 /// The icub-models robots directory (holds <robot>/model.urdf).

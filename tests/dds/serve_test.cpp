@@ -19,7 +19,7 @@
 #include "service/dds/types.hpp"
 #include "tests/dds/dds_test_util.hpp"
 #include "tests/dds/service_fixture.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::service::dds {
 namespace {

@@ -3,7 +3,8 @@ file(GLOB estimator_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_executable(estimator_test ${estimator_test_sources})
 # alloc_test.cpp counts heap allocations around the per-sample calls with the shared counter
 # (tests/common/heap_counter.hpp: operator new/delete replaced, the malloc family wrapped).
-target_link_libraries(estimator_test PRIVATE wbe::core wbe::warnings wbe::test_heap_counter
+target_link_libraries(estimator_test PRIVATE wbe::core wbe::resolver wbe::warnings
+                                             wbe::test_heap_counter
                                              GTest::gmock GTest::gtest_main)
 
 gtest_discover_tests(estimator_test

@@ -15,7 +15,7 @@
 #include "wbe/core/dynamics.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/model.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::core::test {
 
@@ -37,7 +37,7 @@ inline const Model& Icub(int nsensors) {
     }
     it = cache
              .emplace(nsensors, std::make_unique<Model>(Model::FromUrdfFile(
-                                    ResolveRobotModel("iCubGenova04"), options)))
+                                    resolver::ResolveRobotModel("iCubGenova04"), options)))
              .first;
   }
   return *it->second;

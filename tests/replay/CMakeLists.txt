@@ -5,7 +5,8 @@ target_include_directories(wbe_replay_synthetic PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(wbe_replay_synthetic PUBLIC wbe::core PRIVATE wbe::warnings)
 
 add_executable(replay_generate generate_samples.cpp)
-target_link_libraries(replay_generate PRIVATE wbe_replay_synthetic CLI11::CLI11 wbe::warnings)
+target_link_libraries(replay_generate PRIVATE wbe_replay_synthetic wbe::resolver CLI11::CLI11
+                                              wbe::warnings)
 
 add_executable(replay_test
   config_test.cpp

@@ -13,7 +13,7 @@
 
 #include "service/config.hpp"
 #include "wbe/core/model.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::service {
 namespace {
@@ -43,7 +43,7 @@ std::string LoadError(const std::string& yaml, const std::string& name = "test.y
 
 const core::Model& Icub() {
   static const core::Model model =
-      core::Model::FromUrdfFile(core::ResolveRobotModel("iCubGenova04"));
+      core::Model::FromUrdfFile(resolver::ResolveRobotModel("iCubGenova04"));
   return model;
 }
 

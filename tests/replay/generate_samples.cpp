@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "synthetic.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace {
 
@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
     wbe::core::ModelOptions options;
     options.sensors = Split(sensors);
     const wbe::core::Model model =
-        wbe::core::Model::FromUrdfFile(wbe::core::ResolveRobotModel(model_name), options);
+        wbe::core::Model::FromUrdfFile(wbe::resolver::ResolveRobotModel(model_name), options);
     wbe::replay_test::SyntheticGenerator generator(model, Split(contacts), seed);
     std::ofstream file;
     std::ostream* out = &std::cout;

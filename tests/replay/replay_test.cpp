@@ -20,7 +20,7 @@
 #include "service/replay_output.hpp"
 #include "synthetic.hpp"
 #include "wbe/core/model.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::service {
 namespace {
@@ -57,7 +57,7 @@ const core::Model& CachedModel(const std::string& robot, const std::string& sens
     core::ModelOptions options;
     options.sensors = Split(sensors);
     slot = std::make_unique<core::Model>(
-        core::Model::FromUrdfFile(core::ResolveRobotModel(robot), options));
+        core::Model::FromUrdfFile(resolver::ResolveRobotModel(robot), options));
   }
   return *slot;
 }

@@ -1,4 +1,4 @@
-# service_test: the robot-model resolver, the text helpers, `wbe model-info` in-process and the
+# service_test: the robot-model resolver (resolver/), the text helpers, `wbe model-info` in-process and the
 # built `wbe` program run as a child process.
 add_executable(service_test
   resolver_test.cpp

@@ -1,4 +1,7 @@
-#include "wbe/core/resolver.hpp"
+/// Robot model resolution (wbe/resolver/resolver.hpp): paths pass through, names follow the
+/// documented search order, and an unknown robot's error says where it looked and how to install.
+
+#include "wbe/resolver/resolver.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +13,7 @@
 
 #include "test_util.hpp"
 
-namespace wbe::core {
+namespace wbe::resolver {
 namespace {
 
 namespace fs = std::filesystem;
@@ -201,4 +204,4 @@ TEST_F(ResolverTest, FindsTheProjectLocalOfficialModels) {
 }
 
 }  // namespace
-}  // namespace wbe::core
+}  // namespace wbe::resolver

@@ -1,7 +1,7 @@
 # sim_test: the GoogleTest suite of wbe::sim (the Bullet plant, actuators, sensors, scenarios).
 file(GLOB sim_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(sim_test ${sim_test_sources})
-target_link_libraries(sim_test PRIVATE wbe::sim wbe::warnings GTest::gtest_main
+target_link_libraries(sim_test PRIVATE wbe::sim wbe::resolver wbe::warnings GTest::gtest_main
                                nlohmann_json::nlohmann_json)
 target_compile_definitions(sim_test PRIVATE
   WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -10,14 +10,14 @@
 #include <string>
 
 #include "wbe/core/model.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::sim::test {
 
 /// iCubGenova04 with every F/T sensor selected (loading 213 links under ASan is slow: once).
 inline const core::Model& Icub() {
   static const std::unique_ptr<core::Model> model = std::make_unique<core::Model>(
-      core::Model::FromUrdfFile(core::ResolveRobotModel("iCubGenova04")));
+      core::Model::FromUrdfFile(resolver::ResolveRobotModel("iCubGenova04")));
   return *model;
 }
 

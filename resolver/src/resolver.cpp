@@ -1,4 +1,4 @@
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -10,10 +10,10 @@
 #include <system_error>
 
 #ifndef WBE_SOURCE_DIR
-#error "WBE_SOURCE_DIR must be defined (the top-level CMakeLists.txt passes it to wbe_core)"
+#error "WBE_SOURCE_DIR must be defined (resolver/CMakeLists.txt passes it to wbe_resolver)"
 #endif
 
-namespace wbe::core {
+namespace wbe::resolver {
 namespace {
 
 namespace fs = std::filesystem;
@@ -241,4 +241,4 @@ std::filesystem::path ResolveRobotModel(const std::string& robot_or_path) {
   throw std::runtime_error(message.str());
 }
 
-}  // namespace wbe::core
+}  // namespace wbe::resolver

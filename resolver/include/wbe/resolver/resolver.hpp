@@ -1,11 +1,14 @@
 #pragma once
-/// Finding robot models (setup).
+/// Finding robot models by name (setup). Part of the applications (the `wbe` program, the tests
+/// and benchmarks), not of the installed libraries: wbe::core loads a URDF from a path or a
+/// string and never searches. This library compiles the source tree's path in and knows the
+/// project-local `.deps/` install, so it is not installed.
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace wbe::core {
+namespace wbe::resolver {
 
 /// The places ResolveRobotModel searches for `<robots dir>/<robot>/model.urdf`, in order:
 ///   1. $WBE_ROBOTS_PATH (colon-separated directories holding <robot>/model.urdf),
@@ -19,4 +22,4 @@ std::vector<std::filesystem::path> RobotSearchDirectories();
 /// lists every place searched and how to install the models when nothing is found.
 std::filesystem::path ResolveRobotModel(const std::string& robot_or_path);
 
-}  // namespace wbe::core
+}  // namespace wbe::resolver
