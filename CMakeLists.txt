@@ -21,6 +21,9 @@ if(WBE_BUILD_SERVICE AND NOT WBE_BUILD_SIM)
                       "experiment` run the plant); turn both off for the libraries alone")
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 # One interface target carries the project's warning and sanitizer flags.
 add_library(wbe_warnings INTERFACE)
 add_library(wbe::warnings ALIAS wbe_warnings)
@@ -66,6 +69,8 @@ endif()
 if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE OR WBE_BUILD_TESTS OR WBE_BUILD_BENCHMARKS)
   add_subdirectory(resolver)
 endif()
+
+include(cmake/install.cmake)
 
 if(WBE_BUILD_TESTS)
   enable_testing()

@@ -11,11 +11,16 @@ add_library(wbe_sim
   src/simulation.cpp
   src/yaml_reader.cpp)
 add_library(wbe::sim ALIAS wbe_sim)
+set_target_properties(wbe_sim PROPERTIES EXPORT_NAME sim)
+# The public headers include no Bullet or yaml-cpp header (the plant hides Bullet behind a
+# pointer), so both stay PRIVATE; a static wbe::sim still needs them at link time, which the
+# installed wbeConfig.cmake finds again.
 target_include_directories(wbe_sim PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(wbe_sim
   PUBLIC wbe::core
-  PRIVATE wbe::warnings PkgConfig::BULLET yaml-cpp urdfdom::urdfdom_model)
+  PRIVATE $<BUILD_INTERFACE:wbe::warnings> PkgConfig::BULLET yaml-cpp urdfdom::urdfdom_model)
 # Bullet's headers are not ours to warn about.
 get_target_property(_wbe_bullet_includes PkgConfig::BULLET INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(wbe_sim SYSTEM PRIVATE ${_wbe_bullet_includes})

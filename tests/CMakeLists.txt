@@ -15,3 +15,6 @@ foreach(module ${wbe_test_modules})
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# A consumer project built against `cmake --install` output (tests/install).
+add_subdirectory(install)
