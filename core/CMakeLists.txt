@@ -1,18 +1,22 @@
-# wbe_core: model, kinematics, dynamics, estimator, controllers. Eigen and urdfdom only.
+# wbe_core: model, kinematics, dynamics, estimator, controllers. Eigen and urdfdom only; it loads
+# a URDF from a path or a string and never searches for robots (that is resolver/, the
+# applications'). Installed and exported as wbe::core (cmake/install.cmake).
 add_library(wbe_core
   src/spatial.cpp
   src/urdf_loader.cpp
   src/model.cpp
   src/dynamics.cpp
-  src/resolver.cpp
   src/estimator.cpp
   src/cycle.cpp
   src/control.cpp
   src/control_cycle.cpp)
 add_library(wbe::core ALIAS wbe_core)
+set_target_properties(wbe_core PROPERTIES EXPORT_NAME core)
 target_include_directories(wbe_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# wbe::warnings is build-only: it must not reach the installed export.
 target_link_libraries(wbe_core
   PUBLIC Eigen3::Eigen
-  PRIVATE wbe::warnings urdfdom::urdfdom_model PkgConfig::TINYXML PkgConfig::CONSOLE_BRIDGE)
-target_compile_definitions(wbe_core PRIVATE WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  PRIVATE $<BUILD_INTERFACE:wbe::warnings> urdfdom::urdfdom_model PkgConfig::TINYXML
+          PkgConfig::CONSOLE_BRIDGE)

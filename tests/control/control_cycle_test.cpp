@@ -11,14 +11,14 @@
 
 #include "common/heap_counter.hpp"
 #include "wbe/core/control_cycle.hpp"
-#include "wbe/core/resolver.hpp"
+#include "wbe/resolver/resolver.hpp"
 
 namespace wbe::core {
 namespace {
 
 const Model& Icub() {
   static const std::unique_ptr<Model> model =
-      std::make_unique<Model>(Model::FromUrdfFile(ResolveRobotModel("iCubGenova04")));
+      std::make_unique<Model>(Model::FromUrdfFile(resolver::ResolveRobotModel("iCubGenova04")));
   return *model;
 }
 

@@ -1,5 +1,6 @@
-# service_test: the robot-model resolver, the text helpers, `wbe model-info` in-process, the stop
-# signals (service/signals.hpp) and the built `wbe` program run as a child process.
+# service_test: the robot-model resolver (resolver/), the text helpers, `wbe model-info`
+# in-process, the stop signals (service/signals.hpp) and the built `wbe` program run as a child
+# process.
 add_executable(service_test
   resolver_test.cpp
   table_test.cpp
