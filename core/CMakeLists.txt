@@ -6,6 +6,9 @@ add_library(wbe_core
   src/dynamics.cpp
   src/resolver.cpp
   src/estimator.cpp
+  src/contact_planning.cpp
+  src/ft_preprocessing.cpp
+  src/offset_calibration.cpp
   src/control.cpp)
 add_library(wbe::core ALIAS wbe_core)
 target_include_directories(wbe_core PUBLIC
