@@ -627,15 +627,17 @@ EstimatorOutput Estimator::MakeOutput() const {
   return out;
 }
 
-Status Estimator::SetContacts(std::span<const Contact> contacts) {
-  Impl& m = *impl_;
-  const Status s =
-      detail::PlanContacts(*model_, m.ref_data, contacts, &m.scratch, &m.solver, nullptr);
-  if (s != Status::kOk) {
-    return s;
+Status Estimator::Impl::ReplaceContacts(std::span<const Contact> contacts,
+                                        detail::PlanDiagnosis* diag) {
+  const Status s = detail::PlanContacts(*model, ref_data, contacts, &scratch, &solver, diag);
+  if (s == Status::kOk) {
+    std::swap(active, scratch);
   }
-  std::swap(m.active, m.scratch);
-  return Status::kOk;
+  return s;
+}
+
+Status Estimator::SetContacts(std::span<const Contact> contacts) {
+  return impl_->ReplaceContacts(contacts, nullptr);
 }
 
 void Estimator::SetContactFrames(const std::vector<std::string>& frames) {
@@ -648,13 +650,10 @@ void Estimator::SetContactFrames(const std::vector<std::string>& frames) {
     }
     contacts.push_back(Contact{*f, ContactKind::kWrench, Vec3::UnitZ()});
   }
-  Impl& m = *impl_;
   detail::PlanDiagnosis diag;
-  if (detail::PlanContacts(*model_, m.ref_data, contacts, &m.scratch, &m.solver, &diag) !=
-      Status::kOk) {
+  if (impl_->ReplaceContacts(contacts, &diag) != Status::kOk) {
     throw EstimatorError("estimator contacts: " + detail::ExplainPlan(*model_, contacts, diag));
   }
-  std::swap(m.active, m.scratch);
 }
 
 std::string Estimator::CheckContacts(std::span<const Contact> contacts) const {

@@ -3,6 +3,7 @@
 // Estimator, shared by estimator.cpp (setup and the cycle, one function per equation of the
 // paper) and offset_calibration.cpp.
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,10 @@ struct Estimator::Impl {
   std::vector<Vec6> calib_sum;
   std::vector<int> calib_count;
   std::vector<SensorHealth> calib_last_health;
+
+  /// Cycle: plans `contacts` into `scratch` and, when valid, makes them the active set (the old
+  /// set stays otherwise; the reason goes to `diag` when given).
+  Status ReplaceContacts(std::span<const Contact> contacts, detail::PlanDiagnosis* diag);
 
   // --- cycle: the steps of Estimate, in order -------------------------------------------------
   /// True when `out` is shaped as MakeOutput makes it (else Estimate writes nothing).
