@@ -7,6 +7,9 @@ add_library(wbe_core
   src/model.cpp
   src/dynamics.cpp
   src/estimator.cpp
+  src/contact_planning.cpp
+  src/ft_preprocessing.cpp
+  src/offset_calibration.cpp
   src/cycle.cpp
   src/control.cpp
   src/control_cycle.cpp)
