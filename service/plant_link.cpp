@@ -38,11 +38,14 @@ PlantLink::PlantLink(const Config& config, const core::Model& model,
       participant_(config.dds.domain_id),
       joint_writer_(participant_, topics_.joint_states, PlantOutputQos(config.dds)),
       imu_writer_(participant_, topics_.imu, PlantOutputQos(config.dds)),
+      accel_writer_(participant_, topics_.joint_accelerations, PlantOutputQos(config.dds)),
       joints_(std::make_unique<JointStateBuilder>(JointNames(model), true, true, false)),
+      accelerations_(std::make_unique<DynamicJointStateBuilder>(
+          JointNames(model), std::vector<std::string>{"acceleration"})),
       imu_frame_id_(imu_frame),
       done_reader_(participant_, topics_.setpoints_done, OutputQos(config.dds)),
       u_joint_(core::VecX::Zero(model.nq())) {
-  fed_inputs_ = {"joint_states", "imu"};
+  fed_inputs_ = {"joint_states", "imu", "joint_accelerations"};
   const auto& used = config.robot.sensors;
   for (std::size_t s = 0; s < model.sensors().size(); ++s) {
     const std::string& name = model.sensors()[s].name;
@@ -150,6 +153,13 @@ void PlantLink::Publish(const sim::SimSample& s, bool publish_ft) {
     ft_messages_[i]->Set(stamp, s.ft[i]);
     (void)ft_writers_[i].Write(ft_messages_[i]->message());
   }
+  // The plant's accelerations (a ROS JointState has none), before the joint state that
+  // triggers the service's estimate.
+  for (int j = 0; j < model_.nq(); ++j) {
+    accelerations_->value(static_cast<std::size_t>(j), 0) = s.ddq[j];
+  }
+  accelerations_->SetStamp(stamp);
+  (void)accel_writer_.Write(accelerations_->message());
   for (int j = 0; j < model_.nq(); ++j) {
     joints_->position()[j] = s.q[j];
     joints_->velocity()[j] = s.dq[j];

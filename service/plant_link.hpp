@@ -92,10 +92,12 @@ class PlantLink {
   Participant participant_;
   Writer<msg::JointState> joint_writer_;
   Writer<msg::Imu> imu_writer_;
+  Writer<msg::DynamicJointState> accel_writer_;
   std::vector<Writer<msg::WrenchStamped>> ft_writers_;
   std::vector<bool> ft_fed_;
   std::vector<std::unique_ptr<WrenchStampedBuilder>> ft_messages_;
   std::unique_ptr<JointStateBuilder> joints_;
+  std::unique_ptr<DynamicJointStateBuilder> accelerations_;
   std::string imu_frame_id_;
   msg::Imu imu_{};
   std::vector<Reader<msg::Float64MultiArray>> setpoint_readers_;

@@ -570,7 +570,7 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
   }
   std::vector<std::unique_ptr<ReplayLineParser>> parsers;
   for (int i = 0; i < parse_threads; ++i) {
-    parsers.push_back(std::make_unique<ReplayLineParser>(model));
+    parsers.push_back(std::make_unique<ReplayLineParser>(*estimators.front()));
   }
   const EstimateWriter writer(model);
 

@@ -730,7 +730,9 @@ ReplaySample MakeReplaySample(const core::Estimator& estimator) {
   return sample;
 }
 
-ReplayLineParser::ReplayLineParser(const core::Model& model) : model_(&model) {
+ReplayLineParser::ReplayLineParser(const core::Estimator& estimator)
+    : model_(&estimator.model()), estimator_(&estimator) {
+  const core::Model& model = estimator.model();
   for (int j = 0; j < model.nq(); ++j) {
     joint_index_.emplace(model.joints()[static_cast<std::size_t>(j)].name, j);
   }
@@ -795,7 +797,12 @@ bool ReplayLineParser::Parse(std::string_view line, ReplaySample* sample) {
     return false;
   }
   if (sample->has_contacts) {
-    std::string reason = CheckContactSet(sample->contacts);
+    // The estimator's own rules (one full set per sub-model, well-posed), not a copy of them.
+    std::string reason = estimator_->CheckContacts(sample->contacts);
+    if (constexpr std::string_view kPrefix = "estimator contacts: ";
+        reason.compare(0, kPrefix.size(), kPrefix) == 0) {
+      reason.erase(0, kPrefix.size());  // the line's error already says "contacts: "
+    }
     if (!reason.empty()) {
       sample->error = "contacts: " + reason;
       return false;
@@ -803,48 +810,6 @@ bool ReplayLineParser::Parse(std::string_view line, ReplaySample* sample) {
     sample->input.contacts_override = sample->contacts;
   }
   return true;
-}
-
-std::string ReplayLineParser::CheckContactSet(const std::vector<core::Contact>& contacts) const {
-  const auto& submodels = model_->submodels();
-  // Sub-models are few (one plus one per used sensor); count on the stack when possible.
-  constexpr std::size_t kStack = 32;
-  int stack_unknowns[kStack] = {};
-  std::vector<int> heap_unknowns;
-  int* unknowns = stack_unknowns;
-  if (submodels.size() > kStack) {
-    heap_unknowns.assign(submodels.size(), 0);
-    unknowns = heap_unknowns.data();
-  }
-  for (const core::Contact& c : contacts) {
-    unknowns[model_->SubModelOfFrame(c.frame)] += c.kind == core::ContactKind::kWrench  ? 6
-                                                  : c.kind == core::ContactKind::kForce ? 3
-                                                                                        : 1;
-  }
-  for (std::size_t m = 0; m < submodels.size(); ++m) {
-    if (unknowns[m] == 0) {
-      std::vector<std::string> links;
-      for (const core::BodyIndex b : submodels[m].bodies) {
-        for (const std::string& link : model_->bodies()[static_cast<std::size_t>(b)].links) {
-          links.push_back(link);
-        }
-      }
-      return "sub-model '" + submodels[m].name + "' (links " + NamesList(links, 6) +
-             ") has no contact";
-    }
-    if (unknowns[m] > 6) {
-      std::vector<std::string> names;
-      for (const core::Contact& c : contacts) {
-        if (static_cast<std::size_t>(model_->SubModelOfFrame(c.frame)) == m) {
-          names.push_back(model_->frames()[static_cast<std::size_t>(c.frame)].name);
-        }
-      }
-      return "sub-model '" + submodels[m].name + "' has " + std::to_string(unknowns[m]) +
-             " unknowns in its contacts (" + NamesList(names, 8) +
-             "); at most 6 can be estimated from one wrench balance";
-    }
-  }
-  return {};
 }
 
 }  // namespace wbe::service

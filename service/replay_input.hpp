@@ -38,8 +38,9 @@ ReplaySample MakeReplaySample(const core::Estimator& estimator);
 
 class ReplayLineParser {
  public:
-  /// Setup. `model` must outlive the parser.
-  explicit ReplayLineParser(const core::Model& model);
+  /// Setup. `estimator` (its model and its contact rules, for per-line overrides) must outlive
+  /// the parser; only its const, thread-safe CheckContacts is used.
+  explicit ReplayLineParser(const core::Estimator& estimator);
   ~ReplayLineParser();
   ReplayLineParser(const ReplayLineParser&) = delete;
   ReplayLineParser& operator=(const ReplayLineParser&) = delete;
@@ -48,14 +49,10 @@ class ReplayLineParser {
   /// was readable) when the line is rejected.
   bool Parse(std::string_view line, ReplaySample* sample);
 
-  /// Checks a contact set (an override) for the shape the estimator needs: at least one
-  /// contact and at most 6 unknowns per sub-model. Returns an empty string or the reason,
-  /// naming the sub-model and its links.
-  [[nodiscard]] std::string CheckContactSet(const std::vector<core::Contact>& contacts) const;
-
  private:
   struct Handler;
   const core::Model* model_;
+  const core::Estimator* estimator_;
   std::unordered_map<std::string, int> joint_index_;
   std::unordered_map<std::string, int> sensor_index_;         ///< used sensors
   std::unordered_map<std::string, int> unused_sensor_index_;  ///< all_sensor_names() index

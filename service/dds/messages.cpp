@@ -58,8 +58,8 @@ void PointAt(Seq* seq, decltype(seq->_buffer) buffer, std::size_t n) {
 
 }  // namespace
 
-JointStateParser::JointStateParser(const core::Model& model, bool need_velocity)
-    : order_(model.nq()), seen_(model.nq(), -1), need_velocity_(need_velocity) {
+JointNameMap::JointNameMap(const core::Model& model)
+    : order_(model.nq()), seen_(model.nq(), -1) {
   for (const core::Joint& j : model.joints()) {
     names_.push_back(j.name);
   }
@@ -68,38 +68,50 @@ JointStateParser::JointStateParser(const core::Model& model, bool need_velocity)
   }
 }
 
-InputFault JointStateParser::Parse(const msg::JointState& m, StampParts previous, core::VecX* q,
-                                   core::VecX* dq, bool* has_velocity) {
-  const std::uint32_t n = m.name._length;
+InputFault JointNameMap::Map(const dds_sequence_string& names) {
+  const std::uint32_t n = names._length;
   if (n != names_.size()) {
     return InputFault::kWrongCount;
   }
   bool cached = true;
   for (std::uint32_t i = 0; i < n && cached; ++i) {
-    cached = Equal(m.name._buffer[i], names_[order_[i]]);
+    cached = Equal(names._buffer[i], names_[order_[i]]);
   }
-  if (!cached) {
-    for (int& s : seen_) {
-      s = -1;
-    }
-    for (std::uint32_t i = 0; i < n; ++i) {
-      int found = -1;
-      for (std::size_t j = 0; j < names_.size(); ++j) {
-        if (Equal(m.name._buffer[i], names_[j])) {
-          found = static_cast<int>(j);
-          break;
-        }
-      }
-      if (found < 0 || seen_[found] >= 0) {
-        for (std::uint32_t k = 0; k < n; ++k) {  // keep the cache's indices valid
-          order_[k] = static_cast<int>(k);
-        }
-        return InputFault::kWrongNames;
-      }
-      seen_[found] = static_cast<int>(i);
-      order_[i] = found;
-    }
+  if (cached) {
+    return InputFault::kNone;
   }
+  for (int& s : seen_) {
+    s = -1;
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    int found = -1;
+    for (std::size_t j = 0; j < names_.size(); ++j) {
+      if (Equal(names._buffer[i], names_[j])) {
+        found = static_cast<int>(j);
+        break;
+      }
+    }
+    if (found < 0 || seen_[found] >= 0) {
+      for (std::uint32_t k = 0; k < n; ++k) {  // keep the cache's indices valid
+        order_[k] = static_cast<int>(k);
+      }
+      return InputFault::kWrongNames;
+    }
+    seen_[found] = static_cast<int>(i);
+    order_[i] = found;
+  }
+  return InputFault::kNone;
+}
+
+JointStateParser::JointStateParser(const core::Model& model, bool need_velocity)
+    : names_(model), need_velocity_(need_velocity) {}
+
+InputFault JointStateParser::Parse(const msg::JointState& m, StampParts previous, core::VecX* q,
+                                   core::VecX* dq, bool* has_velocity) {
+  if (const InputFault fault = names_.Map(m.name); fault != InputFault::kNone) {
+    return fault;
+  }
+  const std::uint32_t n = m.name._length;
   const bool velocity = m.velocity._length != 0;
   if (m.position._length != n || (velocity && m.velocity._length != n) ||
       (!velocity && need_velocity_)) {
@@ -113,15 +125,85 @@ InputFault JointStateParser::Parse(const msg::JointState& m, StampParts previous
     return InputFault::kTimeBackwards;
   }
   for (std::uint32_t i = 0; i < n; ++i) {
-    (*q)[order_[i]] = m.position._buffer[i];
+    (*q)[names_.model_index(i)] = m.position._buffer[i];
   }
   if (velocity) {
     for (std::uint32_t i = 0; i < n; ++i) {
-      (*dq)[order_[i]] = m.velocity._buffer[i];
+      (*dq)[names_.model_index(i)] = m.velocity._buffer[i];
     }
   }
   *has_velocity = velocity;
   return InputFault::kNone;
+}
+
+JointAccelerationParser::JointAccelerationParser(const core::Model& model) : names_(model) {}
+
+InputFault JointAccelerationParser::Parse(const msg::DynamicJointState& m, StampParts previous,
+                                          core::VecX* ddq) {
+  if (const InputFault fault = names_.Map(m.joint_names); fault != InputFault::kNone) {
+    return fault;
+  }
+  const std::uint32_t n = m.joint_names._length;
+  if (m.interface_values._length != n) {
+    return InputFault::kWrongLength;
+  }
+  if (!ValidStamp(m.header)) {
+    return InputFault::kNonFinite;
+  }
+  if (!After(PartsOf(m.header), previous)) {
+    return InputFault::kTimeBackwards;
+  }
+  // Validate everything before writing: a bad message leaves ddq untouched.
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const msg::InterfaceValue& v = m.interface_values._buffer[i];
+    if (v.values._length != v.interface_names._length) {
+      return InputFault::kWrongLength;
+    }
+    bool found = false;
+    for (std::uint32_t k = 0; k < v.interface_names._length && !found; ++k) {
+      if (v.interface_names._buffer[k] != nullptr &&
+          std::strcmp(v.interface_names._buffer[k], "acceleration") == 0) {
+        if (!std::isfinite(v.values._buffer[k])) {
+          return InputFault::kNonFinite;
+        }
+        found = true;
+      }
+    }
+    if (!found) {
+      return InputFault::kWrongLength;
+    }
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const msg::InterfaceValue& v = m.interface_values._buffer[i];
+    for (std::uint32_t k = 0; k < v.interface_names._length; ++k) {
+      if (v.interface_names._buffer[k] != nullptr &&
+          std::strcmp(v.interface_names._buffer[k], "acceleration") == 0) {
+        (*ddq)[names_.model_index(i)] = v.values._buffer[k];
+        break;
+      }
+    }
+  }
+  return InputFault::kNone;
+}
+
+DynamicJointStateBuilder::DynamicJointStateBuilder(std::vector<std::string> joints,
+                                                   std::vector<std::string> interfaces)
+    : joints_(std::move(joints)), interfaces_(std::move(interfaces)) {
+  for (std::string& s : joints_) {
+    joint_ptrs_.push_back(s.data());
+  }
+  for (std::string& s : interfaces_) {
+    interface_ptrs_.push_back(s.data());
+  }
+  values_.assign(joints_.size() * interfaces_.size(), 0.0);
+  per_joint_.resize(joints_.size());
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    PointAt(&per_joint_[j].interface_names, interface_ptrs_.data(), interface_ptrs_.size());
+    PointAt(&per_joint_[j].values, values_.data() + j * interfaces_.size(), interfaces_.size());
+  }
+  message_.header.frame_id = empty_;
+  PointAt(&message_.joint_names, joint_ptrs_.data(), joint_ptrs_.size());
+  PointAt(&message_.interface_values, per_joint_.data(), per_joint_.size());
 }
 
 WrenchParser::WrenchParser(const core::Model& model, core::SensorIndex sensor) {

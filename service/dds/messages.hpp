@@ -48,8 +48,24 @@ inline bool After(StampParts a, StampParts b) {  ///< a strictly later than b
   return a.sec != b.sec ? a.sec > b.sec : a.nanosec > b.nanosec;
 }
 
-/// sensor_msgs/JointState -> q, dq in model joint order. Names may come in any order (the last
-/// order seen is cached, so a steady publisher costs one string compare per joint).
+/// Message joint names -> model joints, for messages whose names may come in any order. The
+/// last order seen is cached, so a steady publisher costs one string compare per joint.
+class JointNameMap {
+ public:
+  /// Setup: the model's moving joints.
+  explicit JointNameMap(const core::Model& model);
+  /// Cycle: maps `names` (exactly one entry per model joint, each once); kWrongCount or
+  /// kWrongNames otherwise, kNone on success (then model_index(i) is name i's joint).
+  InputFault Map(const dds_sequence_string& names);
+  [[nodiscard]] int model_index(std::uint32_t i) const { return order_[i]; }
+
+ private:
+  std::vector<std::string> names_;  ///< model order
+  std::vector<int> order_;          ///< message index i -> model joint (cached)
+  std::vector<int> seen_;           ///< scratch: model joint -> message index or -1
+};
+
+/// sensor_msgs/JointState -> q, dq in model joint order. Names may come in any order.
 class JointStateParser {
  public:
   /// Setup. `need_velocity`: velocity must have one entry per joint; otherwise it may also be
@@ -62,10 +78,44 @@ class JointStateParser {
                    bool* has_velocity);
 
  private:
-  std::vector<std::string> names_;  ///< model order
-  std::vector<int> order_;          ///< message index i -> model joint (cached)
-  std::vector<int> seen_;           ///< scratch: model joint -> message index or -1
+  JointNameMap names_;
   bool need_velocity_;
+};
+
+/// control_msgs/DynamicJointState -> ddq in model joint order: each joint's "acceleration"
+/// interface (other interfaces are ignored). Names may come in any order.
+class JointAccelerationParser {
+ public:
+  explicit JointAccelerationParser(const core::Model& model);
+  /// Cycle: validates `m` (one entry per joint, one value per interface name, an
+  /// "acceleration" interface for every joint, finite, stamp after `previous`) and on success
+  /// writes ddq in model order; returns kNone (kWrongLength: an interface list whose values
+  /// and names differ in length, or a joint without "acceleration").
+  InputFault Parse(const msg::DynamicJointState& m, StampParts previous, core::VecX* ddq);
+
+ private:
+  JointNameMap names_;
+};
+
+/// Owns a control_msgs/DynamicJointState with fixed joint names and one fixed interface list
+/// per joint (the same for all), values preallocated.
+class DynamicJointStateBuilder {
+ public:
+  DynamicJointStateBuilder(std::vector<std::string> joints, std::vector<std::string> interfaces);
+  DynamicJointStateBuilder(const DynamicJointStateBuilder&) = delete;
+  DynamicJointStateBuilder& operator=(const DynamicJointStateBuilder&) = delete;
+  void SetStamp(StampParts stamp) { message_.header.stamp = {stamp.sec, stamp.nanosec}; }
+  /// Joint j's value of interface k.
+  double& value(std::size_t j, std::size_t k) { return values_[j * interfaces_.size() + k]; }
+  [[nodiscard]] const msg::DynamicJointState& message() const { return message_; }
+
+ private:
+  std::vector<std::string> joints_, interfaces_;
+  std::vector<char*> joint_ptrs_, interface_ptrs_;
+  std::vector<double> values_;
+  std::vector<msg::InterfaceValue> per_joint_;
+  char empty_[1] = "";
+  msg::DynamicJointState message_{};
 };
 
 /// geometry_msgs/WrenchStamped -> one F/T reading [f; n]. frame_id may be empty, the sensor's

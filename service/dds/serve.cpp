@@ -41,6 +41,7 @@ Topics::Topics(const DdsConfig& dds, const core::Model& model)
 Topics::Topics(const DdsConfig& dds, std::vector<std::string> sensor_names)
     : prefix(dds.topic_prefix) {
   joint_states = dds.input_prefix + "joint_states";
+  joint_accelerations = dds.input_prefix + "dynamic_joint_states";
   imu = dds.input_prefix + "imu";
   for (const std::string& s : sensor_names) {
     ft.push_back(dds.input_prefix + "ft/" + s);
@@ -208,8 +209,10 @@ struct Service::Impl {
       counters.inputs_stale = false;
     }
 
-    // sensor_msgs/JointState carries no accelerations: ddq is the cycle's difference of dq.
-    const core::Status result = cycle.Run(t, false);
+    // sensor_msgs/JointState carries no accelerations: from <input_prefix>dynamic_joint_states
+    // when a sample with this stamp came, else the cycle's difference of dq.
+    const bool ddq_carried = inputs.AccelerationsFor(stamp, &in.ddq);
+    const core::Status result = cycle.Run(t, ddq_carried);
     const core::EstimatorOutput& out = cycle.output();
     bool sensors_ok = cycle.assembled().imu_fresh;
     for (const core::SensorHealth h : out.sensor_health) {

@@ -41,6 +41,7 @@ namespace wbe::service::dds {
 /// Topic names, from the dds section of the configuration.
 struct Topics {
   std::string joint_states, imu;
+  std::string joint_accelerations;  ///< optional: control_msgs/DynamicJointState
   std::vector<std::string> ft;  ///< per model.sensors()
   std::string joint_torques, status, command, command_reply, setpoints_done;
   explicit Topics(const DdsConfig& dds, const core::Model& model);

@@ -10,7 +10,11 @@ ServeInputs::ServeInputs(const Participant& participant, const Topics& topics,
                                                     : config.estimator.imu_frame),
       joint_reader_(participant, topics.joint_states, InputQos(config.dds)),
       imu_reader_(participant, topics.imu, InputQos(config.dds)),
-      joint_parser_(model, config.estimator.derivatives == core::DerivativeSource::kInput) {
+      accel_reader_(participant, topics.joint_accelerations, InputQos(config.dds)),
+      joint_parser_(model, config.estimator.derivatives == core::DerivativeSource::kInput),
+      accel_parser_(model),
+      accel_(core::VecX::Zero(model.nq())),
+      accel_scratch_(core::VecX::Zero(model.nq())) {
   const std::size_t nsensors = model.sensors().size();
   for (std::size_t s = 0; s < nsensors; ++s) {
     ft_readers_.emplace_back(participant, topics.ft[s], InputQos(config.dds));
@@ -23,10 +27,12 @@ ServeInputs::ServeInputs(const Participant& participant, const Topics& topics,
   for (const core::FtSensor& s : model.sensors()) {
     names_.push_back(s.name);
   }
+  names_.push_back("joint_accelerations");
   received_.assign(names_.size(), 0);
   dropped_.assign(names_.size(), 0);
   waitset->Attach(joint_reader_);
   waitset->Attach(imu_reader_);
+  waitset->Attach(accel_reader_);
   for (const auto& r : ft_readers_) {
     waitset->Attach(r);
   }
@@ -38,6 +44,9 @@ int ServeInputs::matched(std::size_t i) const {
   }
   if (i == kImu) {
     return imu_reader_.matched();
+  }
+  if (i == acceleration_index()) {
+    return accel_reader_.matched();
   }
   return ft_readers_[i - kFirstFt].matched();
 }
@@ -70,6 +79,20 @@ void ServeInputs::DrainSensors(bool restart, core::CycleInputs* cycle,
     imu_received_ = true;
     // sensor_msgs/Imu carries no angular acceleration: the cycle differentiates the rate.
     cycle->PushImu(imu_t_, acc_, gyro_, nullptr);
+  }
+  const std::size_t a = acceleration_index();
+  while (accel_reader_.Take(&accel_sample_, &info) == 1) {
+    ++received_[a];
+    const InputFault fault = accel_parser_.Parse(
+        *accel_sample_, accel_received_ && !restart ? accel_stamp_ : kNoStamp, &accel_scratch_);
+    if (fault != InputFault::kNone) {
+      Drop(a, fault, accel_reader_.topic_name().c_str(), counters, log);
+      continue;
+    }
+    accel_.swap(accel_scratch_);
+    accel_stamp_ = PartsOf(accel_sample_->header);
+    accel_t_ = SecondsOf(accel_sample_->header);
+    accel_received_ = true;
   }
   for (std::size_t s = 0; s < ft_readers_.size(); ++s) {
     while (ft_readers_[s].Take(&ft_sample_, &info) == 1) {
@@ -107,7 +130,18 @@ bool ServeInputs::ParseJointState(StampParts previous, core::VecX* q, core::VecX
   return true;
 }
 
+bool ServeInputs::AccelerationsFor(StampParts stamp, core::VecX* ddq) const {
+  if (!accel_received_ || accel_stamp_.sec != stamp.sec || accel_stamp_.nanosec != stamp.nanosec) {
+    return false;
+  }
+  *ddq = accel_;
+  return true;
+}
+
 void ServeInputs::Restart(StampParts stamp) {
+  if (accel_received_ && After(accel_stamp_, stamp)) {
+    accel_received_ = false;
+  }
   for (std::size_t s = 0; s < ft_stamp_.size(); ++s) {
     if (ft_received_[s] && After(ft_stamp_[s], stamp)) {
       ft_received_[s] = false;

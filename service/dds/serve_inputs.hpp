@@ -23,10 +23,12 @@ struct ServiceCounters;
 
 class ServeInputs {
  public:
-  /// Index of an input in the per-input counts: 0 joint states, 1 IMU, 2 + s sensor s.
+  /// Index of an input in the per-input counts: 0 joint states, 1 IMU, 2 + s sensor s, then the
+  /// optional joint accelerations (acceleration_index()).
   static constexpr std::size_t kJoint = 0;
   static constexpr std::size_t kImu = 1;
   static constexpr std::size_t kFirstFt = 2;
+  [[nodiscard]] std::size_t acceleration_index() const { return kFirstFt + ft_readers_.size(); }
 
   ServeInputs(const Participant& participant, const Topics& topics, const Config& config,
               const core::Model& model, WaitSet* waitset);
@@ -35,6 +37,12 @@ class ServeInputs {
   /// stale, so any stamp is accepted (a source that restarted its clock starts over).
   void DrainSensors(bool restart, core::CycleInputs* cycle, ServiceCounters* counters,
                     ServeLog* log);
+
+  /// Cycle: the joint accelerations stamped `stamp` into *ddq, when they arrived (true: the
+  /// transport carried them for this joint state; false: ddq untouched).
+  bool AccelerationsFor(StampParts stamp, core::VecX* ddq) const;
+  [[nodiscard]] bool accelerations_received() const { return accel_received_; }
+  [[nodiscard]] double accelerations_time() const { return accel_t_; }
 
   /// Cycle: takes the next joint state; false when none is waiting.
   bool TakeJointState();
@@ -66,16 +74,23 @@ class ServeInputs {
   std::string imu_frame_;
   Reader<msg::JointState> joint_reader_;
   Reader<msg::Imu> imu_reader_;
+  Reader<msg::DynamicJointState> accel_reader_;
   std::vector<Reader<msg::WrenchStamped>> ft_readers_;
   Sample<msg::JointState> joint_sample_;
   Sample<msg::Imu> imu_sample_;
+  Sample<msg::DynamicJointState> accel_sample_;
   Sample<msg::WrenchStamped> ft_sample_;
   JointStateParser joint_parser_;
   std::vector<WrenchParser> ft_parsers_;
+  JointAccelerationParser accel_parser_;
 
   StampParts imu_stamp_{};
   bool imu_received_ = false;
   double imu_t_ = 0.0;
+  StampParts accel_stamp_ = kNoStamp;
+  bool accel_received_ = false;
+  double accel_t_ = 0.0;
+  core::VecX accel_, accel_scratch_;
   std::vector<StampParts> ft_stamp_;
   std::vector<bool> ft_received_;
   core::Vec3 acc_ = core::Vec3::Zero(), gyro_ = core::Vec3::Zero();

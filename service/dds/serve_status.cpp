@@ -134,6 +134,11 @@ void ServeStatus::Publish(const ServiceCounters& c, const Latest& latest,
       t = inputs.imu_time();
       s.health = !got ? kHealthNever
                       : (latest.t - t > latest.stale_after ? kHealthStale : kHealthOk);
+    } else if (i == inputs.acceleration_index()) {
+      got = inputs.accelerations_received();
+      t = inputs.accelerations_time();
+      s.health = !got ? kHealthNever
+                      : (latest.t - t > latest.stale_after ? kHealthStale : kHealthOk);
     } else {
       const std::size_t sensor = i - ServeInputs::kFirstFt;
       got = inputs.ft_received(sensor);

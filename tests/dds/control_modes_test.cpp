@@ -460,11 +460,16 @@ TEST_F(ControlModesTest, StatusReportsEachLimbsMode) {
   GoodStep(++k);  // well within the stale limit of its own arrival time
   ASSERT_TRUE(SpinUntil([&] { return service_->counters().status_published > published; }));
   ASSERT_TRUE(WaitFor([&] { return status_->Take(&status, &info) == 1; }));
-  // The fixture's participant writes every input: the service's readers have matched it.
-  ASSERT_EQ(status->inputs._length, 2 + testing::TheDefaultRobot().model.sensors().size());
-  for (std::uint32_t i = 0; i < status->inputs._length; ++i) {
+  // The fixture's participant writes every required input: the service's readers have matched
+  // it. The optional joint accelerations come last; the fixture does not publish them.
+  const std::size_t ninputs = 3 + testing::TheDefaultRobot().model.sensors().size();
+  ASSERT_EQ(status->inputs._length, ninputs);
+  for (std::uint32_t i = 0; i + 1 < status->inputs._length; ++i) {
     EXPECT_GE(status->inputs._buffer[i].writers, 1) << status->inputs._buffer[i].name;
   }
+  EXPECT_STREQ(status->inputs._buffer[ninputs - 1].name, "joint_accelerations");
+  EXPECT_EQ(status->inputs._buffer[ninputs - 1].writers, 0);
+  EXPECT_STREQ(status->inputs._buffer[ninputs - 1].health, "never_received");
   ASSERT_EQ(status->limbs._length, config_.limbs.size());
   for (std::uint32_t l = 0; l < status->limbs._length; ++l) {
     const std::string name = status->limbs._buffer[l].name;

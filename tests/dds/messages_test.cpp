@@ -122,6 +122,44 @@ TEST(JointStateParser, ReportsEachFaultAndLeavesTheOutputAlone) {
   EXPECT_EQ(q, core::Vec3(1, 2, 3));
 }
 
+// control_msgs/DynamicJointState: the "acceleration" interface per joint, in any joint order,
+// among other interfaces; the builder's message reads back through the parser.
+TEST(JointAccelerationParser, ReadsTheAccelerationInterfaceAndReportsFaults) {
+  const core::Model& model = Chain();
+  std::vector<std::string> names;
+  for (int j = 2; j >= 0; --j) {
+    names.push_back(model.joints()[j].name);
+  }
+  DynamicJointStateBuilder builder(names, {"position", "acceleration"});
+  for (std::size_t j = 0; j < 3; ++j) {
+    builder.value(j, 0) = 1.0;
+    builder.value(j, 1) = 30.0 + static_cast<double>(2 - j);  // model index 2 - j
+  }
+  builder.SetStamp({1, 0});
+  JointAccelerationParser parser(model);
+  const core::VecX untouched = core::VecX::Constant(3, -7.0);
+  core::VecX ddq = untouched;
+  ASSERT_EQ(parser.Parse(builder.message(), kNone, &ddq), InputFault::kNone);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(ddq[j], 30.0 + j) << j;
+  }
+  EXPECT_EQ(parser.Parse(builder.message(), StampParts{1, 0}, &ddq),
+            InputFault::kTimeBackwards);
+  // Faults leave ddq alone.
+  ddq = untouched;
+  builder.value(1, 1) = std::nan("");
+  EXPECT_EQ(parser.Parse(builder.message(), kNone, &ddq), InputFault::kNonFinite);
+  EXPECT_EQ(ddq, untouched);
+  DynamicJointStateBuilder no_acceleration(names, {"position", "velocity"});
+  EXPECT_EQ(parser.Parse(no_acceleration.message(), kNone, &ddq), InputFault::kWrongLength);
+  EXPECT_EQ(ddq, untouched);
+  DynamicJointStateBuilder short_list({names[0], names[1]}, {"acceleration"});
+  EXPECT_EQ(parser.Parse(short_list.message(), kNone, &ddq), InputFault::kWrongCount);
+  DynamicJointStateBuilder unknown({names[0], names[1], "j9"}, {"acceleration"});
+  EXPECT_EQ(parser.Parse(unknown.message(), kNone, &ddq), InputFault::kWrongNames);
+  EXPECT_EQ(ddq, untouched);
+}
+
 TEST(WrenchAndImuParsers, CheckFrameFinitenessAndTime) {
   const core::Model& model = Chain();
   ASSERT_EQ(model.sensors().size(), 1u);

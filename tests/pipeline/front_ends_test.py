@@ -14,10 +14,11 @@ tau_e and contact wrench of every sample is compared.
 
   - replay and the rig: identical (bit for bit), in both modes.
   - serve, `estimate`: identical. The filter works on q alone, which DDS carries exactly.
-  - serve, `input`: within 1e-12 N m (N). A ROS JointState carries no accelerations, so the
-    cycle takes ddq as the backward difference of dq over the stamps; the plant's ddq is the
-    same difference of its velocities over its exact 1 ms step, and the stamps carried in
-    whole nanoseconds give t_k - t_(k-1) = 1 ms only to rounding (about 1e-13 relative).
+  - serve, `input`: identical. A ROS JointState carries no accelerations; `wbe sim --dds` sends
+    the plant's on <input_prefix>dynamic_joint_states (control_msgs/DynamicJointState) with the
+    joint state's stamp, and the cycle takes them as carried, as replay takes a line's ddq.
+    Without them the service would differentiate dq: one step behind the plant's ddq, which is
+    the forward difference of its velocity.
 
 usage: front_ends_test.py WBE_EXE RIG_EXE SOURCE_DIR WORK_DIR DOMAIN
 (CYCLONEDDS_URI and PYTHONPATH come from ctest.)
@@ -33,7 +34,6 @@ import time
 SCENARIO = "tests/sim/fixtures/noisy_ft_push.yaml"
 DURATION = 0.6  # [s]: the push starts at 0.3 s in the fixture (ramp 0.1 s)
 PATIENCE = 120.0  # [s] for any wait; reached only when something is broken
-INPUT_TOLERANCE = 1e-12
 
 
 def fail(message, *procs):
@@ -223,8 +223,7 @@ def main():
             fail(f"the rig's front end exited with {run.returncode}: {run.stderr}")
         replay = read_jsonl(replayed)
         compare("replay", replay, "rig", read_jsonl(rig_out), 0.0)
-        compare("replay", replay, "serve", dds_as_replay(samples, lines, limbs),
-                0.0 if derivatives == "estimate" else INPUT_TOLERANCE)
+        compare("replay", replay, "serve", dds_as_replay(samples, lines, limbs), 0.0)
     print("PASS")
 
 
