@@ -6,7 +6,8 @@ add_library(wbe_core
   src/dynamics.cpp
   src/resolver.cpp
   src/estimator.cpp
-  src/control.cpp)
+  src/control.cpp
+  src/wire_names.cpp)
 add_library(wbe::core ALIAS wbe_core)
 target_include_directories(wbe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "wbe/core/wire_names.hpp"
+
 namespace wbe::service {
 
 namespace {
@@ -51,36 +53,10 @@ std::size_t Utf8Length(std::string_view s, std::size_t i) {
   return n;
 }
 
-/// The health names the output uses (a stable part of the replay output, docs/replay.md).
-std::string_view HealthName(core::SensorHealth health) {
-  switch (health) {
-    case core::SensorHealth::kOk:
-      return "ok";
-    case core::SensorHealth::kNonFinite:
-      return "non_finite";
-    case core::SensorHealth::kSaturated:
-      return "saturated";
-    case core::SensorHealth::kStale:
-      return "stale";
-    case core::SensorHealth::kBadSize:
-      return "bad_size";
-  }
-  return "unknown";
-}
-
-std::string_view SubModelHealthName(core::SubModelHealth health) {
-  switch (health) {
-    case core::SubModelHealth::kOk:
-      return "ok";
-    case core::SubModelHealth::kInvalidSensor:
-      return "invalid_sensor";
-    case core::SubModelHealth::kSingular:
-      return "singular";
-    case core::SubModelHealth::kRejected:
-      return "rejected";
-  }
-  return "unknown";
-}
+/// The health names the output uses (a stable part of the replay output, docs/replay.md): the
+/// one table of wire names (wbe/core/wire_names.hpp).
+std::string_view HealthName(core::SensorHealth health) { return core::WireName(health); }
+std::string_view SubModelHealthName(core::SubModelHealth health) { return core::WireName(health); }
 
 }  // namespace
 

@@ -70,17 +70,7 @@ std::complex<double> FirstOrderLowPass::ContinuousResponse(double f_hz) const {
 
 // ---------------------------------------------------------------------------------------------
 
-std::string_view ToString(ControlMode mode) {
-  switch (mode) {
-    case ControlMode::kOff:
-      return "off";
-    case ControlMode::kTorque:
-      return "torque";
-    case ControlMode::kImpedance:
-      return "impedance";
-  }
-  return "?";
-}
+// ToString(ControlMode): core/src/wire_names.cpp.
 
 LimbController::LimbController(const Model& model, LimbControlParams params)
     : model_(&model), params_(std::move(params)) {

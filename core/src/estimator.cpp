@@ -29,37 +29,7 @@
 
 namespace wbe::core {
 
-namespace {
-
-/// The name of an enum value from a table indexed by the value ("?" outside it).
-template <typename Enum, std::size_t N>
-std::string_view EnumName(Enum value, const std::array<std::string_view, N>& names) {
-  const auto i = static_cast<std::size_t>(value);
-  return i < N ? names[i] : std::string_view("?");
-}
-
-}  // namespace
-
-std::string_view ToString(ContactKind kind) {
-  static constexpr std::array<std::string_view, 3> kNames = {"wrench", "force",
-                                                             "force_direction"};
-  static_assert(static_cast<std::size_t>(ContactKind::kForceDirection) + 1 == kNames.size());
-  return EnumName(kind, kNames);
-}
-
-std::string_view ToString(SensorHealth health) {
-  static constexpr std::array<std::string_view, 5> kNames = {"ok", "non-finite", "saturated",
-                                                             "stale", "bad size"};
-  static_assert(static_cast<std::size_t>(SensorHealth::kBadSize) + 1 == kNames.size());
-  return EnumName(health, kNames);
-}
-
-std::string_view ToString(SubModelHealth health) {
-  static constexpr std::array<std::string_view, 4> kNames = {
-      "ok", "invalid sensor", "singular contact set", "sample rejected"};
-  static_assert(static_cast<std::size_t>(SubModelHealth::kRejected) + 1 == kNames.size());
-  return EnumName(health, kNames);
-}
+// ToString of ContactKind, SensorHealth and SubModelHealth: core/src/wire_names.cpp.
 
 namespace {
 

@@ -12,6 +12,7 @@
 
 #include "service/experiment.hpp"
 #include "wbe/core/control.hpp"
+#include "wbe/core/wire_names.hpp"
 #include "wbe/sim/actuators.hpp"
 
 namespace wbe::service::dds {
@@ -24,13 +25,15 @@ constexpr StampParts kNoStamp{std::numeric_limits<std::int32_t>::min(), 0};
 /// ft_time for a sensor never received: any sample time makes it stale.
 constexpr double kNeverTime = -1e300;
 
-// Health strings the status points at (static storage; the C type wants char*).
-char kHealthOk[] = "ok";
-char kHealthStale[] = "stale";
+// Health strings the status points at: the one table of wire names (wbe/core/wire_names.hpp;
+// static storage, never written through: the C type wants char*), and the service's own
+// never_received.
+char* HealthString(core::SensorHealth health) {
+  return const_cast<char*>(core::WireName(health));
+}
+char* const kHealthOk = HealthString(core::SensorHealth::kOk);
+char* const kHealthStale = HealthString(core::SensorHealth::kStale);
 char kHealthNever[] = "never_received";
-char kHealthNonFinite[] = "non_finite";
-char kHealthSaturated[] = "saturated";
-char kHealthBadSize[] = "bad_size";
 char kEmpty[] = "";
 
 /// The regulator's pole, the paper's choice (Sec. IV-B) [Hz].
@@ -43,21 +46,6 @@ constexpr double kMinReferenceStiffness = 0.1;
 /// Gravity in base-link coordinates for the feed-forward g(q): an upright base [m/s^2].
 const core::Vec3 kGravityBase(0.0, 0.0, -9.81);
 
-char* HealthString(core::SensorHealth health) {
-  switch (health) {
-    case core::SensorHealth::kOk:
-      return kHealthOk;
-    case core::SensorHealth::kNonFinite:
-      return kHealthNonFinite;
-    case core::SensorHealth::kSaturated:
-      return kHealthSaturated;
-    case core::SensorHealth::kStale:
-      return kHealthStale;
-    case core::SensorHealth::kBadSize:
-      return kHealthBadSize;
-  }
-  return kHealthNonFinite;
-}
 
 double Seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();

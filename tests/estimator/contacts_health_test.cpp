@@ -417,7 +417,7 @@ TEST(EstimatorCalibration, NeedsAValidSamplePerSensorAndAWellPosedCondition) {
     (void)estimator.FinishOffsetCalibration();
     FAIL() << "expected EstimatorError";
   } catch (const EstimatorError& e) {
-    EXPECT_THAT(std::string(e.what()), HasSubstr(model.sensors()[1].name + " (last: non-finite)"));
+    EXPECT_THAT(std::string(e.what()), HasSubstr(model.sensors()[1].name + " (last: non_finite)"));
   }
   const FrameIndex hand = model.FrameIndexOf("l_hand");
   const std::vector<Contact> one_point = {{hand, ContactKind::kForce}, {hand, ContactKind::kForce}};

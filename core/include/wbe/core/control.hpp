@@ -106,6 +106,7 @@ struct LimbControlParams {
 };
 
 enum class ControlMode { kOff, kTorque, kImpedance };
+/// off, torque, impedance (the one table: wire_names.hpp).
 std::string_view ToString(ControlMode mode);
 
 /// The outcome of a Set* command: accepted, or rejected with a reason (mode unchanged).

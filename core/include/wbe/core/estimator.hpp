@@ -41,6 +41,7 @@ struct Contact {
   ContactKind kind = ContactKind::kWrench;
   Vec3 direction = Vec3::UnitZ();  ///< unit, frame coordinates; for kForceDirection only
 };
+/// wrench, force, force_direction (the one table: wire_names.hpp).
 std::string_view ToString(ContactKind kind);
 
 /// Per-sensor preprocessing, each stage optional (applied in this order to the raw reading):
@@ -114,6 +115,7 @@ struct EstimatorInput {
 };
 
 enum class SensorHealth { kOk, kNonFinite, kSaturated, kStale, kBadSize };
+/// ok, non_finite, saturated, stale, bad_size (the one table: wire_names.hpp).
 std::string_view ToString(SensorHealth health);
 
 /// Why a sub-model's estimate is (in)valid in one sample.
@@ -123,6 +125,7 @@ enum class SubModelHealth {
   kSingular,       ///< its contact set is rank-deficient at this sample's q: withheld
   kRejected,       ///< the whole sample was rejected (Estimate returned an error)
 };
+/// ok, invalid_sensor, singular, rejected (the one table: wire_names.hpp).
 std::string_view ToString(SubModelHealth health);
 
 /// One limb's slice of a sample's results: entry i is joint `joints[i]` of the whole-body
