@@ -7,6 +7,8 @@ add_library(wbe_core
   src/resolver.cpp
   src/estimator.cpp
   src/control.cpp
+  src/actuation.cpp
+  src/control_setup.cpp
   src/wire_names.cpp)
 add_library(wbe::core ALIAS wbe_core)
 target_include_directories(wbe_core PUBLIC

@@ -19,21 +19,6 @@ std::string Fmt(double x) {
 
 }  // namespace
 
-MatX ShoulderCouplingMatrix(double r) {
-  MatX T(3, 3);
-  T << 1.0, 0.0, 0.0,  //
-      -r, r, 0.0,      //
-      -2.0 * r, r, r;
-  return T;
-}
-
-MatX WaistCouplingMatrix(double r) {
-  MatX T(2, 2);
-  T << r, r,  //
-      -r, r;
-  return T;
-}
-
 // ---------------------------------------------------------------------------------------------
 // FirstOrderLowPass: C(s) = k w / (s + w) with s -> K (z - 1) / (z + 1), K = w / tan(w T / 2)
 // (Tustin pre-warped at w), so H(z) = k w (1 + z^-1) / ((K + w) + (w - K) z^-1).

@@ -30,6 +30,7 @@
 #include <string_view>
 #include <vector>
 
+#include "wbe/core/actuation.hpp"  // ShoulderCouplingMatrix, WaistCouplingMatrix
 #include "wbe/core/dynamics.hpp"
 #include "wbe/core/model.hpp"
 
@@ -39,12 +40,6 @@ class ControlError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-/// The paper's eq. (1): motor velocities from joint velocities [pitch, roll, yaw] of the
-/// shoulder, pulley ratio r.
-MatX ShoulderCouplingMatrix(double r);
-/// The paper's eq. (3): motor velocities from joint velocities [pitch, yaw] of the waist.
-MatX WaistCouplingMatrix(double r);
 
 /// C(s) = gain * w / (s + w), w = 2 pi cutoff_hz, discretised by the bilinear (Tustin)
 /// transform with pre-warping at w: the discrete pole sits exactly at the continuous corner, DC
