@@ -38,6 +38,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CycloneDDS REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(yaml)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()

@@ -1,6 +1,7 @@
 #include "wbe/sim/actuators.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -8,7 +9,8 @@
 #include <set>
 #include <sstream>
 
-#include "yaml_reader.hpp"
+#include "wbe/yaml/motors.hpp"
+#include "wbe/yaml/strict_yaml.hpp"
 
 namespace wbe::sim {
 
@@ -17,71 +19,68 @@ using core::MatX;
 using core::Status;
 using core::VecX;
 
-core::MatX ShoulderCoupling(double r) {
-  MatX T(3, 3);
-  T << 1.0, 0.0, 0.0, -r, r, 0.0, -2.0 * r, r, r;
-  return T;
-}
-
-core::MatX WaistCoupling(double r) {
-  MatX T(2, 2);
-  T << r, r, -r, r;
-  return T;
-}
-
 namespace {
 
-MotorParams ReadMotor(const YamlReader& in, const YAML::Node& node, const std::string& path,
-                      MotorParams m) {
-  in.ForEach(node, path,
-             {"resistance", "inductance", "torque_constant", "back_emf_constant", "rotor_inertia",
-              "viscous_friction", "coulomb_friction", "gear_ratio", "voltage_limit"},
-             [&](const std::string& key, const YAML::Node& v, const std::string& p) {
-               if (key == "resistance") {
-                 m.resistance = in.Positive(v, p);
-               } else if (key == "inductance") {
-                 m.inductance = in.Positive(v, p, true);
-               } else if (key == "torque_constant") {
-                 m.torque_constant = in.Positive(v, p);
-               } else if (key == "back_emf_constant") {
-                 m.back_emf_constant = in.Positive(v, p);
-               } else if (key == "rotor_inertia") {
-                 m.rotor_inertia = in.Positive(v, p);
-               } else if (key == "viscous_friction") {
-                 m.viscous_friction = in.Positive(v, p, true);
-               } else if (key == "coulomb_friction") {
-                 m.coulomb_friction = in.Positive(v, p, true);
-               } else if (key == "gear_ratio") {
-                 m.gear_ratio = in.Positive(v, p);
-               } else {
-                 m.voltage_limit = in.Positive(v, p);
-               }
-             });
+/// The rotor side of a motor class (the plant's part of actuators.yaml).
+struct RotorParams {
+  double inductance, rotor_inertia, viscous_friction, coulomb_friction;
+};
+
+RotorParams DefaultRotor() {
+  const MotorParams d;
+  return {d.inductance, d.rotor_inertia, d.viscous_friction, d.coulomb_friction};
+}
+
+RotorParams ReadRotor(const yaml::Reader& in, const YAML::Node& node, const std::string& path) {
+  RotorParams r = DefaultRotor();
+  in.ForEachKey(node, path,
+                {"inductance", "rotor_inertia", "viscous_friction", "coulomb_friction"},
+                [&](const std::string& key, const YAML::Node& v, const std::string& p) {
+                  if (key == "inductance") {
+                    r.inductance = in.Positive(v, p, true);
+                  } else if (key == "rotor_inertia") {
+                    r.rotor_inertia = in.Positive(v, p);
+                  } else if (key == "viscous_friction") {
+                    r.viscous_friction = in.Positive(v, p, true);
+                  } else {
+                    r.coulomb_friction = in.Positive(v, p, true);
+                  }
+                });
+  return r;
+}
+
+MotorParams Combine(const core::MotorSpec& spec, const RotorParams& rotor) {
+  MotorParams m;
+  m.resistance = spec.resistance;
+  m.torque_constant = spec.torque_constant;
+  m.back_emf_constant = spec.back_emf_constant;
+  m.gear_ratio = spec.gear_ratio;
+  m.voltage_limit = spec.voltage_limit;
+  m.inductance = rotor.inductance;
+  m.rotor_inertia = rotor.rotor_inertia;
+  m.viscous_friction = rotor.viscous_friction;
+  m.coulomb_friction = rotor.coulomb_friction;
   return m;
 }
 
 }  // namespace
 
-ActuatorConfig ParseActuatorConfig(const std::string& yaml, const core::Model& model,
-                                   const std::string& source_name) {
-  const YamlReader in(source_name);
-  const YAML::Node root = in.Parse(yaml);
+ActuatorConfig ParseActuatorConfig(const std::string& text, const core::Model& model,
+                                   const std::string& source_name,
+                                   const std::filesystem::path& relative_to) {
+  const yaml::Reader in(source_name);
+  const YAML::Node root = in.Parse(text);
   ActuatorConfig config;
   config.source = source_name;
+  config.motors.source = source_name;  // no `motors`: every joint a direct default motor
   const int nq = model.nq();
-  std::map<std::string, MotorParams> classes;
-  std::string default_class;
-  YAML::Node default_class_node;
+  std::map<std::string, RotorParams> rotors;
+  std::map<std::string, yaml::Location> rotor_where;
   TransmissionParams default_transmission;
   struct JointEntry {
-    std::optional<std::string> motor;
-    YAML::Node motor_node;
     std::optional<double> stiffness, damping;
   };
   std::map<JointIndex, JointEntry> joint_entries;
-  std::vector<ActuatorGroup> groups;
-  std::vector<std::vector<std::string>> group_motor_classes;
-  std::vector<YAML::Node> group_nodes;
 
   auto joint_of = [&](const YAML::Node& node, const std::string& name, const std::string& path) {
     const auto j = model.FindJoint(name);
@@ -93,198 +92,95 @@ ActuatorConfig ParseActuatorConfig(const std::string& yaml, const core::Model& m
   };
 
   if (!root.IsMap()) {
-    in.Fail(root, "", "expected a mapping at the top level");
+    in.Fail(root, "", "expected a mapping at the top level, got " + yaml::DescribeNode(root));
   }
-  in.ForEach(
-      root, "",
-      {"substeps", "motor_classes", "default_class", "default_transmission", "groups", "joints"},
+  in.ForEachKey(
+      root, "", {"motors", "substeps", "motor_classes", "default_transmission", "joints"},
       [&](const std::string& key, const YAML::Node& v, const std::string& path) {
-        if (key == "substeps") {
-          config.substeps = in.Int(v, path);
-          if (config.substeps < 1 || config.substeps > 1000) {
-            in.Fail(v, path, "must be between 1 and 1000");
-          }
+        if (key == "motors") {
+          const std::filesystem::path file = in.String(v, path);
+          const std::filesystem::path base =
+              relative_to.empty() ? std::filesystem::path(source_name).parent_path() : relative_to;
+          config.motors = yaml::LoadMotors(file.is_absolute() ? file : base / file);
+        } else if (key == "substeps") {
+          config.substeps = in.Integer(v, path, 1, 1000);
         } else if (key == "motor_classes") {
-          in.ForEach(v, path, {},
-                     [&](const std::string& name, const YAML::Node& m, const std::string& p) {
-                       classes[name] = ReadMotor(in, m, p, MotorParams{});
-                     });
-        } else if (key == "default_class") {
-          default_class = in.String(v, path);
-          default_class_node.reset(v);
+          in.ForEachKey(v, path, {},
+                        [&](const std::string& name, const YAML::Node& m, const std::string& p) {
+                          rotors[name] = ReadRotor(in, m, p);
+                          rotor_where[name] = in.KeyWhere(p);
+                        });
         } else if (key == "default_transmission") {
-          in.ForEach(v, path, {"stiffness", "damping"},
-                     [&](const std::string& k, const YAML::Node& x, const std::string& p) {
-                       if (k == "stiffness") {
-                         default_transmission.stiffness = in.Positive(x, p);
-                       } else {
-                         default_transmission.damping = in.Positive(x, p, true);
-                       }
-                     });
-        } else if (key == "groups") {
-          in.ForEach(
-              v, path, {}, [&](const std::string& name, const YAML::Node& g, const std::string& p) {
-                ActuatorGroup group;
-                group.name = name;
-                std::string coupling = "direct";
-                YAML::Node coupling_node = g;
-                double r = 0.0;
-                bool has_r = false;
-                std::vector<std::vector<double>> matrix;
-                std::vector<std::string> motor_classes;
-                in.ForEach(
-                    g, p, {"coupling", "pulley_ratio", "matrix", "joints", "motors"},
-                    [&](const std::string& k, const YAML::Node& x, const std::string& kp) {
-                      if (k == "coupling") {
-                        coupling = in.String(x, kp);
-                        coupling_node.reset(x);
-                      } else if (k == "pulley_ratio") {
-                        r = in.Positive(x, kp);
-                        has_r = true;
-                      } else if (k == "matrix") {
-                        in.ExpectSequence(x, kp);
-                        for (std::size_t i = 0; i < x.size(); ++i) {
-                          matrix.push_back(in.Doubles(x[i], kp + "[" + std::to_string(i) + "]"));
-                        }
-                      } else if (k == "joints") {
-                        for (const std::string& jn : in.Strings(x, kp)) {
-                          group.joints.push_back(joint_of(x, jn, kp));
-                        }
-                      } else {
-                        motor_classes = in.Strings(x, kp);
-                      }
-                    });
-                const int n = static_cast<int>(group.joints.size());
-                if (n == 0) {
-                  in.Fail(g, p, "a group needs 'joints'");
-                }
-                if (coupling == "shoulder") {
-                  if (n != 3 || !has_r) {
-                    in.Fail(
-                        coupling_node, p + ".coupling",
-                        "'shoulder' (eq. 1) needs 3 joints [pitch, roll, yaw] and pulley_ratio");
-                  }
-                  group.T = ShoulderCoupling(r);
-                } else if (coupling == "waist") {
-                  if (n != 2 || !has_r) {
-                    in.Fail(coupling_node, p + ".coupling",
-                            "'waist' (eq. 3) needs 2 joints [pitch, yaw] and pulley_ratio");
-                  }
-                  group.T = WaistCoupling(r);
-                } else if (coupling == "matrix") {
-                  if (static_cast<int>(matrix.size()) != n) {
-                    in.Fail(coupling_node, p + ".matrix",
-                            "needs " + std::to_string(n) + " rows of " + std::to_string(n));
-                  }
-                  group.T.resize(n, n);
-                  for (int i = 0; i < n; ++i) {
-                    if (static_cast<int>(matrix[i].size()) != n) {
-                      in.Fail(
-                          g, p + ".matrix",
-                          "row " + std::to_string(i) + " needs " + std::to_string(n) + " numbers");
-                    }
-                    for (int c = 0; c < n; ++c) {
-                      group.T(i, c) = matrix[i][c];
-                    }
-                  }
-                } else if (coupling == "direct") {
-                  group.T = MatX::Identity(n, n);
-                } else {
-                  in.Fail(coupling_node, p + ".coupling",
-                          "unknown coupling '" + coupling +
-                              "' (expected shoulder, waist, matrix or direct)");
-                }
-                if (std::abs(group.T.determinant()) < 1e-9) {
-                  in.Fail(g, p, "the coupling matrix is singular");
-                }
-                if (!motor_classes.empty() && static_cast<int>(motor_classes.size()) != n) {
-                  in.Fail(g, p + ".motors",
-                          "needs one motor class per joint (" + std::to_string(n) + ")");
-                }
-                for (int i = 0; i < n; ++i) {
-                  group.motor_names.push_back(name + "_m" + std::to_string(i + 1));
-                }
-                groups.push_back(std::move(group));
-                group_motor_classes.push_back(motor_classes);
-                group_nodes.push_back(g);
-              });
+          in.ForEachKey(v, path, {"stiffness", "damping"},
+                        [&](const std::string& k, const YAML::Node& x, const std::string& p) {
+                          if (k == "stiffness") {
+                            default_transmission.stiffness = in.Positive(x, p);
+                          } else {
+                            default_transmission.damping = in.Positive(x, p, true);
+                          }
+                        });
         } else {
-          in.ForEach(
+          in.ForEachKey(
               v, path, {}, [&](const std::string& name, const YAML::Node& x, const std::string& p) {
                 const JointIndex j = joint_of(x, name, p);
                 JointEntry entry;
-                in.ForEach(x, p, {"motor", "stiffness", "damping"},
-                           [&](const std::string& k, const YAML::Node& y, const std::string& kp) {
-                             if (k == "motor") {
-                               entry.motor = in.String(y, kp);
-                               entry.motor_node.reset(y);
-                             } else if (k == "stiffness") {
-                               entry.stiffness = in.Positive(y, kp);
-                             } else {
-                               entry.damping = in.Positive(y, kp, true);
-                             }
-                           });
-                joint_entries.emplace(j, entry);  // YAML::Node assignment would copy values
+                in.ForEachKey(x, p, {"stiffness", "damping"},
+                              [&](const std::string& k, const YAML::Node& y,
+                                  const std::string& kp) {
+                                if (k == "stiffness") {
+                                  entry.stiffness = in.Positive(y, kp);
+                                } else {
+                                  entry.damping = in.Positive(y, kp, true);
+                                }
+                              });
+                joint_entries.emplace(j, entry);
               });
         }
       });
 
-  auto motor_class = [&](const std::string& name, const YAML::Node& node, const std::string& path) {
-    if (name.empty()) {
-      return MotorParams{};
+  // Every rotor class must be a class of the motor description.
+  for (const auto& [name, where] : rotor_where) {
+    const auto& classes = config.motors.motor_classes;
+    if (std::none_of(classes.begin(), classes.end(),
+                     [&](const core::MotorSpec& m) { return m.class_name == name; })) {
+      throw ConfigError(where.Describe() + ": unknown motor class '" + name + "' (not in " +
+                        config.motors.source + ")");
     }
-    const auto it = classes.find(name);
-    if (it == classes.end()) {
-      in.Fail(node, path, "unknown motor class '" + name + "'");
+  }
+  // Every joint the motor description names must be a moving joint of the model.
+  const auto check_joint = [&](const std::string& joint, const std::string& where) {
+    if (!model.FindJoint(joint)) {
+      throw ConfigError(where + ": joint '" + joint + "' is not a moving joint of model '" +
+                        model.robot_name() + "'");
     }
-    return it->second;
   };
-  const MotorParams default_motor = motor_class(default_class, default_class_node, "default_class");
+  for (const core::MotorGroupSpec& group : config.motors.groups) {
+    for (const std::string& joint : group.joints) {
+      check_joint(joint, group.where);
+    }
+  }
+  for (const core::ActuationSpec::DirectMotor& direct : config.motors.direct) {
+    check_joint(direct.joint, direct.where);
+  }
 
-  std::vector<int> group_of_joint(nq, -1);
-  for (std::size_t g = 0; g < groups.size(); ++g) {
-    ActuatorGroup& group = groups[g];
-    for (std::size_t i = 0; i < group.joints.size(); ++i) {
-      const JointIndex j = group.joints[i];
-      if (group_of_joint[j] >= 0) {
-        in.Fail(group_nodes[g], "groups." + group.name,
-                "joint '" + model.joints()[j].name + "' is already in group '" +
-                    groups[group_of_joint[j]].name + "'");
-      }
-      group_of_joint[j] = static_cast<int>(g);
-      const auto entry = joint_entries.find(j);
-      if (entry != joint_entries.end() && entry->second.motor) {
-        in.Fail(entry->second.motor_node, "joints." + model.joints()[j].name + ".motor",
-                "joint is driven by group '" + group.name + "': give its motors in groups." +
-                    group.name + ".motors");
-      }
-      const auto& classes_of_group = group_motor_classes[g];
-      group.motors.push_back(classes_of_group.empty()
-                                 ? default_motor
-                                 : motor_class(classes_of_group[i], group_nodes[g],
-                                               "groups." + group.name + ".motors"));
-    }
-  }
-  // Every other joint: one direct motor named after the joint.
+  std::vector<std::string> joint_names;
   for (JointIndex j = 0; j < nq; ++j) {
-    if (group_of_joint[j] >= 0) {
-      continue;
-    }
-    ActuatorGroup group;
-    group.name = model.joints()[j].name;
-    group.joints = {j};
-    group.motor_names = {model.joints()[j].name};
-    group.T = MatX::Identity(1, 1);
-    const auto entry = joint_entries.find(j);
-    if (entry != joint_entries.end() && entry->second.motor) {
-      group.motors = {motor_class(*entry->second.motor, entry->second.motor_node,
-                                  "joints." + group.name + ".motor")};
-    } else {
-      group.motors = {default_motor};
-    }
-    groups.push_back(std::move(group));
+    joint_names.push_back(model.joints()[j].name);
   }
-  config.groups = std::move(groups);
+  for (const core::MotorGroupSpec& spec : core::MotorGroupsFor(config.motors, joint_names)) {
+    ActuatorGroup group;
+    group.name = spec.name;
+    for (const std::string& joint : spec.joints) {
+      group.joints.push_back(model.JointIndexOf(joint));
+    }
+    group.motor_names = spec.motor_names;
+    for (const core::MotorSpec& motor : spec.motors) {
+      const auto rotor = rotors.find(motor.class_name);
+      group.motors.push_back(Combine(motor, rotor == rotors.end() ? DefaultRotor() : rotor->second));
+    }
+    group.T = spec.T;
+    config.groups.push_back(std::move(group));
+  }
   config.transmission.assign(nq, default_transmission);
   for (const auto& [j, entry] : joint_entries) {
     if (entry.stiffness) {
@@ -298,13 +194,8 @@ ActuatorConfig ParseActuatorConfig(const std::string& yaml, const core::Model& m
 }
 
 ActuatorConfig LoadActuatorConfig(const std::filesystem::path& file, const core::Model& model) {
-  std::ifstream stream(file);
-  if (!stream) {
-    throw ConfigError(file.string() + ": cannot open the actuator file");
-  }
-  std::stringstream text;
-  text << stream.rdbuf();
-  return ParseActuatorConfig(text.str(), model, file.string());
+  return ParseActuatorConfig(yaml::ReadFile(file.string(), "actuator file"), model, file.string(),
+                             file.parent_path().empty() ? "." : file.parent_path());
 }
 
 Actuators::Actuators(const core::Model& model, ActuatorConfig config)

@@ -2,9 +2,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
-#include "yaml_reader.hpp"
+#include "wbe/yaml/strict_yaml.hpp"
 
 namespace wbe::sim {
 
@@ -65,7 +66,7 @@ class ScenarioParser {
       in_.Fail(root, "", "a scenario is a mapping");
     }
     bool has_duration = false;
-    in_.ForEach(root, "",
+    in_.ForEachKey(root, "",
                 {"name", "description", "model", "duration", "time_step", "log_every", "base",
                  "initial_pose", "actuators", "passive", "joint_limits", "control", "pushes",
                  "contacts", "solver_iterations", "sensors", "truth_frames"},
@@ -85,17 +86,14 @@ class ScenarioParser {
                       in_.Fail(v, path, "at most 0.01 s");
                     }
                   } else if (key == "log_every") {
-                    s.log_every = in_.Int(v, path);
-                    if (s.log_every < 1) {
-                      in_.Fail(v, path, "must be >= 1");
-                    }
+                    s.log_every = in_.Integer(v, path, 1, std::numeric_limits<int>::max());
                   } else if (key == "base") {
                     ParseBase(v, path, &s);
                   } else if (key == "initial_pose") {
-                    in_.ForEach(
+                    in_.ForEachKey(
                         v, path, {},
                         [&](const std::string& joint, const YAML::Node& x, const std::string& p) {
-                          s.initial_pose.emplace_back(Name(x, p, joint), in_.Double(x, p));
+                          s.initial_pose.emplace_back(Name(x, p, joint), in_.Number(x, p));
                         });
                   } else if (key == "actuators") {
                     const std::filesystem::path file = in_.String(v, path);
@@ -114,10 +112,8 @@ class ScenarioParser {
                   } else if (key == "contacts") {
                     ParseContacts(v, path, &s);
                   } else if (key == "solver_iterations") {
-                    s.solver_iterations = in_.Int(v, path);
-                    if (s.solver_iterations < 1) {
-                      in_.Fail(v, path, "must be >= 1");
-                    }
+                    s.solver_iterations =
+                        in_.Integer(v, path, 1, std::numeric_limits<int>::max());
                   } else if (key == "sensors") {
                     ParseSensors(v, path, &s.sensors);
                   } else {
@@ -139,11 +135,11 @@ class ScenarioParser {
 
  private:
   Named Name(const YAML::Node& node, const std::string& path, const std::string& name) const {
-    return {name, in_.Where(node) + ": key '" + path + "'"};
+    return {name, in_.Describe(node, path)};
   }
 
   void ParseBase(const YAML::Node& v, const std::string& path, Scenario* s) {
-    in_.ForEach(
+    in_.ForEachKey(
         v, path, {"mode", "position", "rpy"},
         [&](const std::string& key, const YAML::Node& x, const std::string& p) {
           if (key == "mode") {
@@ -159,9 +155,9 @@ class ScenarioParser {
                        "unknown base mode '" + mode + "' (expected fixed, standing or floating)");
             }
           } else if (key == "position") {
-            s->base_position = in_.Vector3(x, p);
+            s->base_position = in_.Vector<3>(x, p);
           } else {
-            s->base_rpy = in_.Vector3(x, p);
+            s->base_rpy = in_.Vector<3>(x, p);
           }
         });
   }
@@ -169,7 +165,7 @@ class ScenarioParser {
   Program ParseProgram(const YAML::Node& v, const std::string& path) {
     Program program;
     bool has_type = false;
-    in_.ForEach(
+    in_.ForEachKey(
         v, path,
         {"type", "amplitude", "offset", "frequency", "frequency_end", "phase", "start", "duration"},
         [&](const std::string& key, const YAML::Node& x, const std::string& p) {
@@ -190,15 +186,15 @@ class ScenarioParser {
                   "unknown program type '" + type + "' (expected constant, step, sine or chirp)");
             }
           } else if (key == "amplitude") {
-            program.amplitude = in_.Double(x, p);
+            program.amplitude = in_.Number(x, p);
           } else if (key == "offset") {
-            program.offset = in_.Double(x, p);
+            program.offset = in_.Number(x, p);
           } else if (key == "frequency") {
             program.frequency = in_.Positive(x, p, true);
           } else if (key == "frequency_end") {
             program.frequency_end = in_.Positive(x, p, true);
           } else if (key == "phase") {
-            program.phase = in_.Double(x, p);
+            program.phase = in_.Number(x, p);
           } else if (key == "start") {
             program.start = in_.Positive(x, p, true);
           } else {
@@ -212,12 +208,12 @@ class ScenarioParser {
   }
 
   void ParseControl(const YAML::Node& v, const std::string& path, Scenario* s) {
-    in_.ForEach(
+    in_.ForEachKey(
         v, path, {"pd", "voltages"},
         [&](const std::string& key, const YAML::Node& x, const std::string& p) {
           if (key == "pd") {
             s->pd.enabled = true;
-            in_.ForEach(x, p, {"joints", "kp", "kd", "gravity_feedforward"},
+            in_.ForEachKey(x, p, {"joints", "kp", "kd", "gravity_feedforward"},
                         [&](const std::string& k, const YAML::Node& y, const std::string& kp) {
                           if (k == "joints") {
                             in_.ExpectSequence(y, kp);
@@ -234,7 +230,7 @@ class ScenarioParser {
                           }
                         });
           } else {
-            in_.ForEach(x, p, {},
+            in_.ForEachKey(x, p, {},
                         [&](const std::string& motor, const YAML::Node& y, const std::string& mp) {
                           s->voltages.push_back({Name(y, mp, motor), ParseProgram(y, mp)});
                         });
@@ -245,17 +241,17 @@ class ScenarioParser {
   Push ParsePush(const YAML::Node& v, const std::string& path) {
     Push push;
     bool has_frame = false;
-    in_.ForEach(v, path, {"frame", "point", "force", "moment", "axes", "start", "duration", "ramp"},
+    in_.ForEachKey(v, path, {"frame", "point", "force", "moment", "axes", "start", "duration", "ramp"},
                 [&](const std::string& key, const YAML::Node& x, const std::string& p) {
                   if (key == "frame") {
                     push.frame = Name(x, p, in_.String(x, p));
                     has_frame = true;
                   } else if (key == "point") {
-                    push.point = in_.Vector3(x, p);
+                    push.point = in_.Vector<3>(x, p);
                   } else if (key == "force") {
-                    push.force = in_.Vector3(x, p);
+                    push.force = in_.Vector<3>(x, p);
                   } else if (key == "moment") {
-                    push.moment = in_.Vector3(x, p);
+                    push.moment = in_.Vector<3>(x, p);
                   } else if (key == "axes") {
                     const std::string axes = in_.String(x, p);
                     if (axes != "world" && axes != "frame") {
@@ -277,7 +273,7 @@ class ScenarioParser {
   }
 
   void ParseContacts(const YAML::Node& v, const std::string& path, Scenario* s) {
-    in_.ForEach(
+    in_.ForEachKey(
         v, path,
         {"ground", "friction", "ground_stiffness", "ground_damping", "link_colliders", "boxes",
          "wall"},
@@ -303,21 +299,21 @@ class ScenarioParser {
               core::Vec3 rpy = core::Vec3::Zero();
               bool has_frame = false;
               bool has_size = false;
-              in_.ForEach(x[i], bp, {"frame", "size", "position", "rpy"},
+              in_.ForEachKey(x[i], bp, {"frame", "size", "position", "rpy"},
                           [&](const std::string& k, const YAML::Node& y, const std::string& kp) {
                             if (k == "frame") {
                               frame = Name(y, kp, in_.String(y, kp));
                               has_frame = true;
                             } else if (k == "size") {
-                              box.size = in_.Vector3(y, kp);
+                              box.size = in_.Vector<3>(y, kp);
                               has_size = true;
                               if (!(box.size.minCoeff() > 0.0)) {
                                 in_.Fail(y, kp, "sizes must be > 0");
                               }
                             } else if (k == "position") {
-                              position = in_.Vector3(y, kp);
+                              position = in_.Vector<3>(y, kp);
                             } else {
-                              rpy = in_.Vector3(y, kp);
+                              rpy = in_.Vector<3>(y, kp);
                             }
                           });
               if (!has_frame || !has_size) {
@@ -331,14 +327,14 @@ class ScenarioParser {
             CompliantWall wall;
             core::Vec3 position = core::Vec3::Zero();
             core::Vec3 rpy = core::Vec3::Zero();
-            in_.ForEach(x, p, {"position", "rpy", "size", "stiffness", "damping", "friction"},
+            in_.ForEachKey(x, p, {"position", "rpy", "size", "stiffness", "damping", "friction"},
                         [&](const std::string& k, const YAML::Node& y, const std::string& kp) {
                           if (k == "position") {
-                            position = in_.Vector3(y, kp);
+                            position = in_.Vector<3>(y, kp);
                           } else if (k == "rpy") {
-                            rpy = in_.Vector3(y, kp);
+                            rpy = in_.Vector<3>(y, kp);
                           } else if (k == "size") {
-                            wall.size = in_.Vector3(y, kp);
+                            wall.size = in_.Vector<3>(y, kp);
                           } else if (k == "stiffness") {
                             wall.stiffness = in_.Positive(y, kp);
                           } else if (k == "damping") {
@@ -355,16 +351,16 @@ class ScenarioParser {
 
   NoiseSpec ParseNoise(const YAML::Node& v, const std::string& path, int n) {
     NoiseSpec spec = NoiseSpec::Ideal(n);
-    in_.ForEach(v, path, {"offset", "stddev", "drift", "random_walk", "saturation", "resolution"},
+    in_.ForEachKey(v, path, {"offset", "stddev", "drift", "random_walk", "saturation", "resolution"},
                 [&](const std::string& key, const YAML::Node& x, const std::string& p) {
                   core::VecX value(n);
                   if (x.IsSequence()) {
-                    const auto values = in_.Doubles(x, p, n);
+                    const auto values = in_.Numbers(x, p, n);
                     for (int i = 0; i < n; ++i) {
                       value[i] = values[i];
                     }
                   } else {
-                    value.setConstant(in_.Double(x, p));
+                    value.setConstant(in_.Number(x, p));
                   }
                   if (key != "offset" && key != "drift" && value.minCoeff() < 0.0) {
                     in_.Fail(x, p, "must be >= 0");
@@ -387,21 +383,18 @@ class ScenarioParser {
   }
 
   void ParseSensors(const YAML::Node& v, const std::string& path, SensorNoise* s) {
-    in_.ForEach(
+    in_.ForEachKey(
         v, path,
         {"seed", "ft", "ft_sensors", "joint_position", "joint_velocity", "joint_acceleration",
          "motor_encoder_counts", "imu", "base"},
         [&](const std::string& key, const YAML::Node& x, const std::string& p) {
           if (key == "seed") {
-            const int seed = in_.Int(x, p);
-            if (seed < 0) {
-              in_.Fail(x, p, "must be >= 0");
-            }
+            const int seed = in_.Integer(x, p, 0, std::numeric_limits<int>::max());
             s->seed = static_cast<std::uint64_t>(seed);
           } else if (key == "ft") {
             s->ft = ParseNoise(x, p, 6);
           } else if (key == "ft_sensors") {
-            in_.ForEach(x, p, {},
+            in_.ForEachKey(x, p, {},
                         [&](const std::string& name, const YAML::Node& y, const std::string& sp) {
                           s->ft_per_sensor.emplace_back(Name(y, sp, name), ParseNoise(y, sp, 6));
                         });
@@ -414,7 +407,7 @@ class ScenarioParser {
           } else if (key == "motor_encoder_counts") {
             s->motor_encoder_counts = in_.Positive(x, p, true);
           } else if (key == "imu") {
-            in_.ForEach(x, p, {"frame", "accelerometer", "gyroscope"},
+            in_.ForEachKey(x, p, {"frame", "accelerometer", "gyroscope"},
                         [&](const std::string& k, const YAML::Node& y, const std::string& kp) {
                           if (k == "frame") {
                             s->imu_frame = Name(y, kp, in_.String(y, kp));
@@ -425,7 +418,7 @@ class ScenarioParser {
                           }
                         });
           } else {
-            in_.ForEach(x, p, {"accelerometer", "gyroscope"},
+            in_.ForEachKey(x, p, {"accelerometer", "gyroscope"},
                         [&](const std::string& k, const YAML::Node& y, const std::string& kp) {
                           if (k == "accelerometer") {
                             s->base_accelerometer = ParseNoise(y, kp, 3);
@@ -437,7 +430,7 @@ class ScenarioParser {
         });
   }
 
-  YamlReader in_;
+  yaml::Reader in_;
   std::filesystem::path relative_to_;
   bool ground_given_ = false;
 };
@@ -450,13 +443,8 @@ Scenario ParseScenario(const std::string& yaml, const std::string& source_name,
 }
 
 Scenario LoadScenario(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  if (!stream) {
-    throw ConfigError(file.string() + ": cannot open the scenario file");
-  }
-  std::stringstream text;
-  text << stream.rdbuf();
-  return ParseScenario(text.str(), file.string(), file.parent_path());
+  return ParseScenario(yaml::ReadFile(file.string(), "scenario file"), file.string(),
+                       file.parent_path());
 }
 
 }  // namespace wbe::sim

@@ -131,14 +131,13 @@ TEST(Coupling, MatchesThePaper) {
   EXPECT_DOUBLE_EQ((W * dw)[1], r * -0.3);
 }
 
-// The controller's T must be the plant's: the same matrices in sim and in config/actuators.yaml,
-// and the controller's T^-T equal to the plant's JointToMotor on every group.
+// The controller's T must be the plant's: the plant's groups use core's matrices (one
+// definition, wbe/core/actuation.hpp; tests/sim checks the plant builds them from
+// config/motors.yaml), and the controller's T^-T equals the plant's JointToMotor on every group.
 TEST(Coupling, AgreesWithThePlant) {
   const Model& model = Icub();
   const sim::ActuatorConfig config = sim::LoadActuatorConfig(
       std::filesystem::path(WBE_SOURCE_DIR) / "config/actuators.yaml", model);
-  EXPECT_TRUE(ShoulderCouplingMatrix(0.6154).isApprox(sim::ShoulderCoupling(0.6154), 1e-15));
-  EXPECT_TRUE(WaistCouplingMatrix(0.5).isApprox(sim::WaistCoupling(0.5), 1e-15));
   const sim::Actuators actuators(model, config);
   int checked = 0;
   for (const sim::ActuatorGroup& group : config.groups) {

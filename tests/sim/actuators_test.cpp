@@ -7,9 +7,13 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 #include "sim_test_util.hpp"
 #include "wbe/sim/plant.hpp"
+#include "wbe/yaml/motors.hpp"
 
 namespace wbe::sim {
 namespace {
@@ -22,14 +26,15 @@ ActuatorConfig ShippedConfig() {
   return LoadActuatorConfig(test::SourcePath("config/actuators.yaml"), Icub());
 }
 
+// The plant's couplings are core's (wbe/core/actuation.hpp), the paper's matrices.
 TEST(Actuators, CouplingsAreThePapersMatrices) {
   const double r = 0.6;
-  const MatX T = ShoulderCoupling(r);
+  const MatX T = core::ShoulderCouplingMatrix(r);
   // Eq. (1): motor 2 = -r pitch + r roll; motor 3 = -2r pitch + r roll + r yaw.
   EXPECT_TRUE(Near(Vec3(T * Vec3(1, 0, 0)), Vec3(1, -r, -2 * r), 0.0));
   EXPECT_TRUE(Near(Vec3(T * Vec3(0, 1, 0)), Vec3(0, r, r), 0.0));
   EXPECT_TRUE(Near(Vec3(T * Vec3(0, 0, 1)), Vec3(0, 0, r), 0.0));
-  const MatX W = WaistCoupling(r);
+  const MatX W = core::WaistCouplingMatrix(r);
   EXPECT_DOUBLE_EQ(W(0, 0), r);
   EXPECT_DOUBLE_EQ(W(0, 1), r);
   EXPECT_DOUBLE_EQ(W(1, 0), -r);
@@ -181,11 +186,28 @@ TEST(Actuators, ConfigErrorsNameTheFileLineAndKey) {
     return std::string("no error");
   };
   EXPECT_EQ(error("substeps: 4\njoints:\n  l_elbow: {stifness: 3}\n"),
-            "bad.yaml:3:13: key 'joints.l_elbow.stifness': unknown key 'stifness' (expected one "
-            "of: motor, stiffness, damping)");
+            "bad.yaml:3:13: joints.l_elbow.stifness: unknown key 'stifness' in joints.l_elbow "
+            "(allowed: stiffness, damping)");
   EXPECT_NE(error("joints:\n  l_elbw: {stiffness: 3}\n").find("bad.yaml:2:"), std::string::npos);
   EXPECT_NE(error("joints:\n  l_elbw: {stiffness: 3}\n").find("joint 'l_elbw'"), std::string::npos);
-  EXPECT_NE(error("joints:\n  l_elbow: {stiffness: -3}\n").find("must be > 0"), std::string::npos);
+  EXPECT_NE(error("joints:\n  l_elbow: {stiffness: -3}\n").find("expected a number > 0"),
+            std::string::npos);
+  EXPECT_NE(error("motor_classes:\n  huge: {rotor_inertia: 1.0e-5}\n")
+                .find("bad.yaml:2:3: motor_classes.huge: unknown motor class 'huge'"),
+            std::string::npos);
+  EXPECT_NE(error("joints: [1, 2\n").find("YAML syntax error"), std::string::npos);
+}
+
+// The shared motor description (wbe/yaml/motors.hpp) that the plant's file names.
+TEST(Actuators, MotorDescriptionErrorsNameTheFileLineAndKey) {
+  auto error = [&](const std::string& yaml) {
+    try {
+      (void)yaml::ParseMotors(yaml, "motors.yaml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
   EXPECT_NE(error("groups:\n  a: {coupling: shoulder, pulley_ratio: 0.5, joints: [l_elbow]}\n")
                 .find("needs 3 joints"),
             std::string::npos);
@@ -193,7 +215,57 @@ TEST(Actuators, ConfigErrorsNameTheFileLineAndKey) {
                 .find("already in group 'a'"),
             std::string::npos);
   EXPECT_NE(error("default_class: huge\n").find("unknown motor class 'huge'"), std::string::npos);
+  EXPECT_NE(error("motor_classes:\n  m: {resistance: -1}\n")
+                .find("motors.yaml:2:19: motor_classes.m.resistance: expected a number > 0"),
+            std::string::npos);
   EXPECT_NE(error("joints: [1, 2\n").find("YAML syntax error"), std::string::npos);
+  // A joint of the description that the model lacks is named with its line by the plant.
+  const core::Model& model = Icub();
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("wbe_motors_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "m.yaml") << "groups:\n  a: {joints: [l_elbw]}\n";
+  std::ofstream(dir / "a.yaml") << "motors: m.yaml\n";
+  std::string message = "no error";
+  try {
+    (void)LoadActuatorConfig(dir / "a.yaml", model);
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  std::filesystem::remove_all(dir);
+  EXPECT_NE(message.find("m.yaml:2:15: groups.a.joints: joint 'l_elbw' is not a moving joint"),
+            std::string::npos)
+      << message;
+}
+
+// The plant's motors are the shared description's: same couplings (core's matrices), same
+// electrical numbers.
+TEST(Actuators, PlantUsesTheSharedMotorDescription) {
+  const core::Model& model = Icub();
+  const ActuatorConfig config = ShippedConfig();
+  const core::ActuationSpec motors =
+      yaml::LoadMotors(test::SourcePath("config/motors.yaml"));
+  ASSERT_EQ(config.motors.groups.size(), motors.groups.size());
+  int coupled = 0;
+  for (const ActuatorGroup& group : config.groups) {
+    for (const core::MotorGroupSpec& spec : motors.groups) {
+      if (spec.name != group.name) {
+        continue;
+      }
+      ++coupled;
+      const MatX expected = spec.coupling == core::CouplingKind::kShoulder
+                                ? core::ShoulderCouplingMatrix(spec.pulley_ratio)
+                                : core::WaistCouplingMatrix(spec.pulley_ratio);
+      EXPECT_EQ(group.T, expected) << group.name << ": core's matrix, bit for bit";
+      for (std::size_t i = 0; i < group.motors.size(); ++i) {
+        EXPECT_EQ(group.motors[i].resistance, spec.motors[i].resistance) << group.name;
+        EXPECT_EQ(group.motors[i].torque_constant, spec.motors[i].torque_constant);
+        EXPECT_EQ(group.motors[i].gear_ratio, spec.motors[i].gear_ratio);
+      }
+    }
+  }
+  EXPECT_EQ(coupled, 3);  // l_shoulder, r_shoulder, torso
+  (void)model;
 }
 
 }  // namespace

@@ -111,14 +111,14 @@ TEST(SimCommand, BadScenarioExitsTwoNamingFileLineAndKey) {
   const ProcessResult run = Wbe("sim --scenario " + Fixture("bad_scenario.yaml") + " --log " +
                                 Temp("bad.jsonl").string());
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.err.find("bad_scenario.yaml:6:11: key 'initial_pose.l_elbw': model 'iCub' has "
+  EXPECT_NE(run.err.find("bad_scenario.yaml:6:11: initial_pose.l_elbw: model 'iCub' has "
                          "no moving joint 'l_elbw'"),
             std::string::npos)
       << run.err;
   const ProcessResult key =
       Wbe("sim --scenario " + Fixture("bad_key.yaml") + " --log " + Temp("bad.jsonl").string());
   EXPECT_EQ(key.exit_code, 2);
-  EXPECT_NE(key.err.find("bad_key.yaml:5:1: key 'initail_pose': unknown key"), std::string::npos)
+  EXPECT_NE(key.err.find("bad_key.yaml:5:1: initail_pose: unknown key"), std::string::npos)
       << key.err;
 }
 

@@ -64,43 +64,48 @@ TEST(Scenario, ShippedScenariosLoadAndBuild) {
 
 TEST(Scenario, BadFilesNameTheKeyAndLine) {
   EXPECT_EQ(ScenarioError("duration: 1\nbase: {mode: fixed}\ninitail_pose: {l_elbow: 1}\n"),
-            "s.yaml:3:1: key 'initail_pose': unknown key 'initail_pose' (expected one of: name, "
+            "s.yaml:3:1: initail_pose: unknown key 'initail_pose' (allowed: name, "
             "description, model, duration, time_step, log_every, base, initial_pose, actuators, "
             "passive, joint_limits, control, pushes, contacts, solver_iterations, sensors, "
             "truth_frames)");
   EXPECT_EQ(ScenarioError("duration: 1\ninitial_pose:\n  l_elbw: 0.5\n"),
-            "s.yaml:3:11: key 'initial_pose.l_elbw': model 'iCub' has no moving joint 'l_elbw'");
+            "s.yaml:3:11: initial_pose.l_elbw: model 'iCub' has no moving joint 'l_elbw'");
   EXPECT_EQ(ScenarioError("duration: 1\nbase: {mode: flying}\n"),
-            "s.yaml:2:14: key 'base.mode': unknown base mode 'flying' (expected fixed, standing "
+            "s.yaml:2:14: base.mode: unknown base mode 'flying' (expected fixed, standing "
             "or floating)");
   EXPECT_EQ(ScenarioError("duration: fast\n"),
-            "s.yaml:1:11: key 'duration': expected a finite number, got 'fast'");
+            "s.yaml:1:11: duration: expected a number, got 'fast'");
   EXPECT_NE(ScenarioError("base: {mode: fixed}\n").find("needs a duration"), std::string::npos);
+  // The one YAML dialect (docs/config.md): a quoted number is a string, an empty string an error.
+  EXPECT_EQ(ScenarioError("duration: '1'\n"),
+            "s.yaml:1:11: duration: expected a number, got the quoted string '1'");
+  EXPECT_EQ(ScenarioError("duration: 1\nname: ''\n"),
+            "s.yaml:2:7: name: expected a non-empty string");
   EXPECT_NE(ScenarioError("duration: 1\nduration: 2\n").find("duplicate key 'duration'"),
             std::string::npos);
   const std::string motor = ScenarioError(
       "duration: 1\ncontrol:\n  voltages:\n    l_shoulder_pitch: {type: sine, amplitude: 1}\n");
-  EXPECT_NE(motor.find("s.yaml:4:23: key 'control.voltages.l_shoulder_pitch': no motor"),
+  EXPECT_NE(motor.find("s.yaml:4:23: control.voltages.l_shoulder_pitch: no motor"),
             std::string::npos)
       << motor;
   EXPECT_NE(motor.find("l_shoulder_m1"), std::string::npos) << "lists the motors";
   const std::string frame =
       ScenarioError("duration: 1\npushes:\n  - {frame: l_hnd, force: [1, 0, 0]}\n");
   EXPECT_NE(
-      frame.find("s.yaml:3:13: key 'pushes[0].frame': model 'iCub' has no frame (link) 'l_hnd'"),
+      frame.find("s.yaml:3:13: pushes[0].frame: model 'iCub' has no frame (link) 'l_hnd'"),
       std::string::npos)
       << frame;
   EXPECT_NE(ScenarioError("duration: 1\nsensors: {ft: {stddev: [1, 2]}}\n")
-                .find("key 'sensors.ft.stddev': expected 6 numbers, got 2"),
+                .find("sensors.ft.stddev: expected a list of 6 numbers, got 2"),
             std::string::npos);
   EXPECT_NE(
       ScenarioError("duration: 1\ntruth_frames: [l_hand, l_forearm]\n").find("same sub-model"),
       std::string::npos);
   const std::string stiffness = ScenarioError("duration: 1\ncontacts:\n  ground_stiffness: -5.0\n");
-  EXPECT_NE(stiffness.find("s.yaml:3:21: key 'contacts.ground_stiffness'"), std::string::npos)
+  EXPECT_NE(stiffness.find("s.yaml:3:21: contacts.ground_stiffness: expected a number >= 0"), std::string::npos)
       << stiffness;
   const std::string colliders = ScenarioError("duration: 1\ncontacts: {link_colliders: maybe}\n");
-  EXPECT_NE(colliders.find("key 'contacts.link_colliders'"), std::string::npos) << colliders;
+  EXPECT_NE(colliders.find("contacts.link_colliders: expected true or false"), std::string::npos) << colliders;
   const std::string key = ScenarioError("duration: 1\ncontacts: {ground_stifness: 1}\n");
   EXPECT_NE(key.find("unknown key 'ground_stifness'"), std::string::npos) << key;
   // And from a file, with the file's name.
@@ -108,7 +113,7 @@ TEST(Scenario, BadFilesNameTheKeyAndLine) {
     (void)LoadScenario(Fixture("bad_key.yaml"));
     FAIL() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad_key.yaml:5:1: key 'initail_pose'"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("bad_key.yaml:5:1: initail_pose: unknown key"), std::string::npos)
         << e.what();
   }
 }

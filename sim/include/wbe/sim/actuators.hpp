@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "wbe/core/actuation.hpp"
 #include "wbe/core/dynamics.hpp"
 #include "wbe/core/model.hpp"
 #include "wbe/sim/config_error.hpp"
@@ -61,19 +62,20 @@ struct ActuatorConfig {
   std::vector<TransmissionParams> transmission;  ///< per model joint
   int substeps = 4;                              ///< motor-ODE substeps per plant step
   std::string source;  ///< file the configuration came from (for messages)
+  /// The shared motor description the groups were built from (the file's `motors`,
+  /// config/motors.yaml; without it every joint a direct motor with the defaults).
+  core::ActuationSpec motors;
 };
 
-/// Setup: reads config/actuators.yaml-style YAML (strict: unknown keys, unknown joints, a
-/// joint in two groups, non-positive parameters are errors naming file, line and key). Joints
-/// the file does not group get a direct motor with the defaults.
+/// Setup: reads config/actuators.yaml-style YAML (strict: unknown keys, unknown joints or motor
+/// classes, non-positive parameters are errors naming file, line and key), and the motor
+/// description its `motors` key names (wbe/yaml/motors.hpp; relative to the file). Every model
+/// joint is driven: the motor description's groups, then one direct motor per other joint.
 ActuatorConfig LoadActuatorConfig(const std::filesystem::path& file, const core::Model& model);
+/// The same from text; `relative_to` anchors `motors` (empty: source_name's directory).
 ActuatorConfig ParseActuatorConfig(const std::string& yaml, const core::Model& model,
-                                   const std::string& source_name);
-
-/// The paper's eq. (1) for joints [pitch, roll, yaw] with pulley ratio r.
-core::MatX ShoulderCoupling(double r);
-/// The paper's eq. (3) for joints [pitch, yaw] with pulley ratio r.
-core::MatX WaistCoupling(double r);
+                                   const std::string& source_name,
+                                   const std::filesystem::path& relative_to = {});
 
 class Actuators {
  public:

@@ -1,13 +1,11 @@
 #pragma once
 
-#include <stdexcept>
+#include "wbe/yaml/config_error.hpp"
 
 namespace wbe::sim {
 
-/// Thrown for a bad scenario or actuator file; what() reads "file:line:col: key 'a.b': why".
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// The one configuration error of wbe (wbe/yaml/config_error.hpp): what() reads
+/// "file:line:col: key.path: why".
+using ConfigError = yaml::ConfigError;
 
 }  // namespace wbe::sim

@@ -19,7 +19,7 @@ namespace wbe::sim {
 /// A name from a file, with where it was written (for errors found against the model).
 struct Named {
   std::string name;
-  std::string where;  ///< "file:line:col: key 'path'"
+  std::string where;  ///< "file:line:col: key.path"
 };
 
 /// A time profile u(t) (voltage [V] for motor programs).
