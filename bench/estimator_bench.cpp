@@ -14,6 +14,7 @@
 #include "wbe/core/dynamics.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/resolver.hpp"
+#include "icub_limbs.hpp"
 
 namespace wbe::core {
 namespace {
@@ -85,7 +86,7 @@ void RunEstimator(benchmark::State& state, bool six_sensors, const std::string& 
     options.imu_frame = model.FrameIndexOf(imu_frame);
   }
   if (limbs) {
-    options.limbs = IcubLimbs();
+    options.limbs = wbe::test::IcubLimbs();  // config/icub.yaml's
   }
   Estimator estimator(model, options);
   EstimatorInput in = estimator.MakeInput();

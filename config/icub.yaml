@@ -52,3 +52,15 @@ dds:
   qos:
     reliability: reliable
     depth: 1
+
+# The regulators of wbe serve and the experiments (eq. 10, 11, 13; docs/config.md, "controller").
+controller:
+  # The motor description shared with the plant, relative to this file (the embedded copy of
+  # this file reads the embedded copy of motors.yaml).
+  motors: motors.yaml
+  lowpass_hz: 2.0                   # [Hz] pole of eq. (13); 0 = proportional eq. (10)
+  impedance_rate: 8.0               # [1/s] rate a of the decoupling gain
+  torque_reference_stiffness: 0.3   # [N m/rad] reference stiffness in torque mode
+  min_reference_stiffness: 0.1      # [N m/rad] lower bound of it in impedance mode
+  max_stiffness: 20.0               # [N m/rad] accepted K_d
+  max_torque: 20.0                  # [N m] accepted |tau_d|

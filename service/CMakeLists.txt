@@ -13,13 +13,14 @@ add_library(wbe_service
   experiment.cpp
   experiment_analysis.cpp
   experiment_command.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_motors.cpp)
 add_library(wbe::service ALIAS wbe_service)
 target_include_directories(wbe_service PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>)
 target_link_libraries(wbe_service
-  PUBLIC wbe::core CLI11::CLI11 nlohmann_json::nlohmann_json
-  PRIVATE wbe::warnings yaml-cpp OpenMP::OpenMP_CXX wbe::sim)
+  PUBLIC wbe::core wbe::yaml CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE wbe::warnings OpenMP::OpenMP_CXX wbe::sim)
 
 # config/icub.yaml compiled into the binary (service/config.hpp: EmbeddedDefaultConfigText).
 add_custom_command(
@@ -29,6 +30,14 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/config_embed.cmake
   DEPENDS ${PROJECT_SOURCE_DIR}/config/icub.yaml ${CMAKE_CURRENT_SOURCE_DIR}/config_embed.cmake
   COMMENT "Embedding config/icub.yaml")
+# config/motors.yaml too: the embedded icub.yaml's controller.motors (EmbeddedMotorsText).
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_motors.cpp
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/config/motors.yaml
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_motors.cpp -DFUNCTION=EmbeddedMotorsText
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/config_embed.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/config/motors.yaml ${CMAKE_CURRENT_SOURCE_DIR}/config_embed.cmake
+  COMMENT "Embedding config/motors.yaml")
 
 add_executable(wbe main.cpp)
 target_link_libraries(wbe PRIVATE wbe::service wbe::warnings)

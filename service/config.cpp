@@ -1,7 +1,5 @@
 #include "service/config.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -13,14 +11,13 @@
 #include <system_error>
 
 #include "wbe/core/resolver.hpp"
+#include "wbe/core/wire_names.hpp"
+#include "wbe/yaml/motors.hpp"
+#include "wbe/yaml/strict_yaml.hpp"
 
 namespace wbe::service {
 
 namespace {
-
-/// The six limb names, in publication order.
-constexpr std::string_view kLimbNames[] = {"left_arm", "right_arm", "left_leg",
-                                           "right_leg", "torso",    "head"};
 
 std::string Join(const std::vector<std::string>& items, std::string_view separator = ", ") {
   std::string out;
@@ -33,220 +30,8 @@ std::string Join(const std::vector<std::string>& items, std::string_view separat
   return out;
 }
 
-std::string NodeTypeName(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Null:
-      return "null";
-    case YAML::NodeType::Scalar:
-      return "'" + node.Scalar() + "'";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "nothing";
-}
-
-/// Walks one YAML document, tracking the file name for messages.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[nodiscard]] ConfigLocation Where(const YAML::Node& node, const std::string& key) const {
-    ConfigLocation where;
-    where.file = file_;
-    where.key = key;
-    const YAML::Mark mark = node.Mark();
-    if (!mark.is_null()) {
-      where.line = mark.line + 1;
-      where.column = mark.column + 1;
-    }
-    return where;
-  }
-
-  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key,
-                         const std::string& message) const {
-    throw ConfigError(Where(node, key).Describe() + ": " + message);
-  }
-
-  /// Visits every key of a mapping; `handle(key, value, path)` returns false for an unknown
-  /// key. Duplicate keys are errors.
-  void ForEachKey(const YAML::Node& map, const std::string& path,
-                  const std::vector<std::string>& allowed,
-                  const std::function<void(const std::string&, const YAML::Node&,
-                                           const std::string&)>& handle) const {
-    ExpectMap(map, path);
-    std::set<std::string> seen;
-    for (auto it = map.begin(); it != map.end(); ++it) {
-      const YAML::Node key_node = it->first;
-      if (!key_node.IsScalar()) {
-        Fail(key_node, path, "a key must be a plain name, got " + NodeTypeName(key_node));
-      }
-      const std::string key = key_node.Scalar();
-      const std::string child_path = path.empty() ? key : path + "." + key;
-      if (!seen.insert(key).second) {
-        Fail(key_node, child_path, "duplicate key");
-      }
-      if (!allowed.empty() &&
-          std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        Fail(key_node, child_path,
-             "unknown key '" + key + "'" + (path.empty() ? "" : " in " + path) +
-                 " (allowed: " + Join(allowed) + ")");
-      }
-      current_key_.reset(key_node);  // rebind (operator= would assign through)
-      handle(key, it->second, child_path);
-    }
-  }
-
-  /// Where the key being handled by ForEachKey was written (valid at the start of `handle`).
-  [[nodiscard]] ConfigLocation KeyWhere(const std::string& path) const {
-    return Where(current_key_, path);
-  }
-
-  void ExpectMap(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsMap()) {
-      Fail(node, path, "expected a mapping, got " + NodeTypeName(node));
-    }
-  }
-
-  void ExpectSequence(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsSequence()) {
-      Fail(node, path, "expected a list, got " + NodeTypeName(node));
-    }
-  }
-
-  [[nodiscard]] std::string String(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsScalar()) {
-      Fail(node, path, "expected a string, got " + NodeTypeName(node));
-    }
-    if (node.Scalar().empty()) {
-      Fail(node, path, "expected a non-empty string");
-    }
-    return node.Scalar();
-  }
-
-  [[nodiscard]] double Number(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsScalar()) {
-      Fail(node, path, "expected a number, got " + NodeTypeName(node));
-    }
-    if (node.Tag() == "!") {
-      Fail(node, path, "expected a number, got the quoted string '" + node.Scalar() + "'");
-    }
-    std::string_view text = node.Scalar();
-    if (!text.empty() && (text.front() == '+' || text.front() == '-')) {
-      const std::string_view rest = text.substr(1);
-      if (rest == ".inf" || rest == ".Inf" || rest == ".INF") {
-        Fail(node, path, "expected a finite number, got '" + node.Scalar() + "'");
-      }
-    }
-    if (text == ".inf" || text == ".Inf" || text == ".INF" || text == ".nan" || text == ".NaN" ||
-        text == ".NAN") {
-      Fail(node, path, "expected a finite number, got '" + node.Scalar() + "'");
-    }
-    if (!text.empty() && text.front() == '+') {
-      text.remove_prefix(1);
-    }
-    double value = 0.0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec == std::errc::result_out_of_range) {
-      Fail(node, path, "the number '" + node.Scalar() + "' is out of range of a double");
-    }
-    if (ec != std::errc() || end != text.data() + text.size() || text.empty()) {
-      Fail(node, path, "expected a number, got '" + node.Scalar() + "'");
-    }
-    if (!std::isfinite(value)) {
-      Fail(node, path, "expected a finite number, got '" + node.Scalar() + "'");
-    }
-    return value;
-  }
-
-  [[nodiscard]] double NumberAtLeast(const YAML::Node& node, const std::string& path,
-                                     double minimum, bool strict) const {
-    const double value = Number(node, path);
-    if (strict ? !(value > minimum) : !(value >= minimum)) {
-      std::ostringstream message;
-      message << "expected a number " << (strict ? "> " : ">= ") << minimum << ", got "
-              << node.Scalar();
-      Fail(node, path, message.str());
-    }
-    return value;
-  }
-
-  [[nodiscard]] int Integer(const YAML::Node& node, const std::string& path, int minimum,
-                            int maximum) const {
-    if (!node.IsScalar() || node.Tag() == "!") {
-      Fail(node, path, "expected an integer, got " + NodeTypeName(node));
-    }
-    const std::string& text = node.Scalar();
-    long long value = 0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec != std::errc() || end != text.data() + text.size()) {
-      Fail(node, path, "expected an integer, got '" + text + "'");
-    }
-    if (value < minimum || value > maximum) {
-      Fail(node, path,
-           "expected an integer in " + std::to_string(minimum) + ".." +
-               std::to_string(maximum) + ", got " + text);
-    }
-    return static_cast<int>(value);
-  }
-
-  template <int N>
-  [[nodiscard]] Eigen::Matrix<double, N, 1> Vector(const YAML::Node& node,
-                                                   const std::string& path) const {
-    ExpectSequence(node, path);
-    if (node.size() != static_cast<std::size_t>(N)) {
-      Fail(node, path,
-           "expected a list of " + std::to_string(N) + " numbers, got " +
-               std::to_string(node.size()));
-    }
-    Eigen::Matrix<double, N, 1> out;
-    for (int i = 0; i < N; ++i) {
-      out[i] = Number(node[static_cast<std::size_t>(i)], path + "[" + std::to_string(i) + "]");
-    }
-    return out;
-  }
-
-  [[nodiscard]] core::Mat6 Matrix6(const YAML::Node& node, const std::string& path) const {
-    ExpectSequence(node, path);
-    if (node.size() != 6) {
-      Fail(node, path,
-           "expected 6 rows of 6 numbers, got " + std::to_string(node.size()) + " rows");
-    }
-    core::Mat6 out;
-    for (int r = 0; r < 6; ++r) {
-      out.row(r) = Vector<6>(node[static_cast<std::size_t>(r)],
-                             path + "[" + std::to_string(r) + "]")
-                       .transpose();
-    }
-    return out;
-  }
-
-  /// A list of distinct non-empty names.
-  void Names(const YAML::Node& node, const std::string& path, std::vector<std::string>* names,
-             std::vector<ConfigLocation>* where) const {
-    ExpectSequence(node, path);
-    names->clear();
-    where->clear();
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      const std::string item_path = path + "[" + std::to_string(i) + "]";
-      std::string name = String(node[i], item_path);
-      if (std::find(names->begin(), names->end(), name) != names->end()) {
-        Fail(node[i], item_path, "'" + name + "' is listed twice");
-      }
-      names->push_back(std::move(name));
-      where->push_back(Where(node[i], item_path));
-    }
-  }
-
-  [[nodiscard]] const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-  mutable YAML::Node current_key_;
-};
+using yaml::DescribeNode;
+using Reader = yaml::Reader;
 
 std::string ModelValue(const std::string& value, const std::filesystem::path& base_directory) {
   const bool is_path = value.find('/') != std::string::npos ||
@@ -283,16 +68,11 @@ void ReadRobot(const Reader& reader, const YAML::Node& node, const std::string& 
 core::ContactKind ParseContactKind(const Reader& reader, const YAML::Node& node,
                                    const std::string& path) {
   const std::string kind = reader.String(node, path);
-  if (kind == "wrench") {
-    return core::ContactKind::kWrench;
+  if (const auto parsed = core::ParseContactKind(kind)) {
+    return *parsed;
   }
-  if (kind == "force") {
-    return core::ContactKind::kForce;
-  }
-  if (kind == "force_direction") {
-    return core::ContactKind::kForceDirection;
-  }
-  reader.Fail(node, path, "expected one of wrench, force, force_direction; got '" + kind + "'");
+  reader.Fail(node, path,
+              "expected one of " + core::ContactKindNames() + "; got '" + kind + "'");
 }
 
 ContactConfig ReadContact(const Reader& reader, const YAML::Node& node,
@@ -306,7 +86,7 @@ ContactConfig ReadContact(const Reader& reader, const YAML::Node& node,
   if (!node.IsMap()) {
     reader.Fail(node, path,
                 "expected a frame name or a mapping {frame, kind, direction}, got " +
-                    NodeTypeName(node));
+                    DescribeNode(node));
   }
   bool has_direction = false;
   YAML::Node direction_node;
@@ -402,7 +182,7 @@ FtConfig ReadFtSensor(const Reader& reader, const std::string& sensor, const YAM
         if (key == "offset") {
           pre.offset = reader.Vector<6>(value, key_path);
         } else if (key == "calibration") {
-          pre.calibration = reader.Matrix6(value, key_path);
+          pre.calibration = reader.Matrix<6, 6>(value, key_path);
           pre.use_calibration = true;
         } else if (key == "temperature_coefficient") {
           pre.temperature_coefficient = reader.Vector<6>(value, key_path);
@@ -474,91 +254,73 @@ void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& pa
       });
 }
 
-std::vector<LimbConfig> DefaultLimbsFor(const std::string& file) {
-  std::vector<LimbConfig> limbs = DefaultIcubLimbs();
-  for (LimbConfig& limb : limbs) {
-    limb.where.file = file;
-    for (ConfigLocation& where : limb.joint_where) {
-      where.file = file;
-    }
-  }
-  return limbs;
+/// controller: the motor description (loaded here, relative to the file's directory) and the
+/// gains of core::ControllerGains.
+void ReadController(const Reader& reader, const YAML::Node& node, const std::string& path,
+                    const std::filesystem::path& base_directory, bool embedded,
+                    ControllerConfig* controller) {
+  core::ControllerGains& g = controller->gains;
+  reader.ForEachKey(
+      node, path,
+      {"motors", "lowpass_hz", "impedance_rate", "torque_reference_stiffness",
+       "min_reference_stiffness", "max_stiffness", "max_torque"},
+      [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
+        if (key == "motors") {
+          const std::filesystem::path file = reader.String(value, key_path);
+          controller->motors_where = reader.Where(value, key_path);
+          controller->motors_file =
+              file.is_absolute() ? file : (base_directory / file).lexically_normal();
+          try {
+            // The embedded configuration's motors file is the embedded copy of motors.yaml.
+            controller->motors =
+                embedded && file == "motors.yaml"
+                    ? yaml::ParseMotors(EmbeddedMotorsText(), std::string(kEmbeddedMotorsName))
+                    : yaml::LoadMotors(controller->motors_file);
+          } catch (const ConfigError& e) {
+            const std::string what = e.what();
+            // A file that cannot be opened is this key's problem; an error inside it names it.
+            if (what.find(": cannot ") != std::string::npos &&
+                what.rfind(controller->motors_file.string(), 0) == 0) {
+              reader.Fail(value, key_path, what);
+            }
+            throw;
+          }
+        } else if (key == "lowpass_hz") {
+          g.lowpass_hz = reader.NumberAtLeast(value, key_path, 0.0, false);
+        } else if (key == "impedance_rate") {
+          g.impedance_rate = reader.Positive(value, key_path);
+        } else if (key == "torque_reference_stiffness") {
+          g.torque_reference_stiffness = reader.Positive(value, key_path);
+        } else if (key == "min_reference_stiffness") {
+          g.min_reference_stiffness = reader.Positive(value, key_path);
+        } else if (key == "max_stiffness") {
+          g.max_stiffness = reader.Positive(value, key_path, true);
+        } else if (key == "max_torque") {
+          g.max_torque = reader.Positive(value, key_path, true);
+        }
+      });
 }
 
 }  // namespace
 
-std::string ConfigLocation::Describe() const {
-  if (line <= 0) {
-    return file + ": " + key + (defaulted ? " (default)" : "");
-  }
-  return file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + key;
-}
+namespace {
 
-std::string_view ToString(core::ContactKind kind) {
-  switch (kind) {
-    case core::ContactKind::kWrench:
-      return "wrench";
-    case core::ContactKind::kForce:
-      return "force";
-    case core::ContactKind::kForceDirection:
-      return "force_direction";
-  }
-  return "?";
-}
-
-std::vector<LimbConfig> DefaultIcubLimbs() {
-  std::vector<LimbConfig> limbs;
-  for (const auto& [name, joints] : core::IcubLimbs()) {
-    LimbConfig limb;
-    limb.name = name;
-    limb.joints = joints;
-    limb.where.key = "limbs." + name;
-    limb.where.defaulted = true;
-    for (std::size_t i = 0; i < joints.size(); ++i) {
-      ConfigLocation where;
-      where.defaulted = true;
-      where.key = limb.where.key + "[" + std::to_string(i) + "]";
-      limb.joint_where.push_back(where);
-    }
-    limbs.push_back(std::move(limb));
-  }
-  return limbs;
-}
-
-Config LoadConfigFromString(std::string_view text, const std::string& source_name,
-                            const std::filesystem::path& base_directory) {
+Config ParseConfig(std::string_view text, const std::string& source_name,
+                   const std::filesystem::path& base_directory, bool embedded) {
   Config config;
   config.source = source_name;
   config.base_directory = base_directory;
-  config.limbs = DefaultLimbsFor(source_name);
   const Reader reader(source_name);
-
-  YAML::Node root;
-  try {
-    // yaml-cpp reports several documents in one stream only through LoadAll.
-    std::vector<YAML::Node> documents = YAML::LoadAll(std::string(text));
-    if (documents.size() > 1) {
-      reader.Fail(documents[1], "", "a configuration file holds one YAML document, got " +
-                                        std::to_string(documents.size()));
-    }
-    if (!documents.empty()) {
-      root.reset(documents.front());
-    }
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream message;
-    message << source_name << ":" << e.mark.line + 1 << ":" << e.mark.column + 1
-            << ": YAML syntax error: " << e.msg;
-    throw ConfigError(message.str());
-  }
+  const YAML::Node root = reader.Parse(text);
   if (!root.IsDefined() || root.IsNull()) {
     return config;  // an empty file: every default
   }
   if (!root.IsMap()) {
-    reader.Fail(root, "(top level)", "expected a mapping, got " + NodeTypeName(root));
+    reader.Fail(root, "(top level)", "expected a mapping, got " + DescribeNode(root));
   }
 
   reader.ForEachKey(
-      root, "", {"robot", "estimator", "ft", "limbs", "dds"},
+      root, "", {"robot", "estimator", "ft", "limbs", "dds", "controller"},
       [&](const std::string& key, const YAML::Node& value, const std::string& path) {
         if (key == "robot") {
           ReadRobot(reader, value, path, base_directory, &config.robot);
@@ -572,38 +334,39 @@ Config LoadConfigFromString(std::string_view text, const std::string& source_nam
                                   ReadFtSensor(reader, sensor, sensor_value, sensor_path));
                             });
         } else if (key == "limbs") {
-          const std::vector<std::string> names(std::begin(kLimbNames), std::end(kLimbNames));
-          reader.ForEachKey(value, path, names,
+          reader.ForEachKey(value, path, {},
                             [&](const std::string& limb_name, const YAML::Node& joints,
                                 const std::string& limb_path) {
-                              auto limb = std::find_if(
-                                  config.limbs.begin(), config.limbs.end(),
-                                  [&](const LimbConfig& l) { return l.name == limb_name; });
-                              reader.Names(joints, limb_path, &limb->joints, &limb->joint_where);
-                              limb->where = reader.Where(joints, limb_path);
+                              LimbConfig limb;
+                              limb.name = limb_name;
+                              reader.Names(joints, limb_path, &limb.joints, &limb.joint_where);
+                              limb.where = reader.Where(joints, limb_path);
+                              config.limbs.push_back(std::move(limb));
                             });
         } else if (key == "dds") {
           ReadDds(reader, value, path, &config.dds);
+        } else if (key == "controller") {
+          ReadController(reader, value, path, base_directory, embedded, &config.controller);
         }
       });
   return config;
 }
 
+}  // namespace
+
+Config LoadConfigFromString(std::string_view text, const std::string& source_name,
+                            const std::filesystem::path& base_directory) {
+  return ParseConfig(text, source_name, base_directory,
+                     source_name == std::string_view(kEmbeddedConfigName));
+}
+
 Config LoadConfig(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    throw ConfigError(file.string() + ": cannot open the configuration file");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) {
-    throw ConfigError(file.string() + ": cannot read the configuration file");
-  }
+  const std::string text = yaml::ReadFile(file.string(), "configuration file");
   std::filesystem::path directory = file.parent_path();
   if (directory.empty()) {
     directory = ".";
   }
-  return LoadConfigFromString(text.str(), file.string(), directory);
+  return LoadConfigFromString(text, file.string(), directory);
 }
 
 Config LoadDefaultConfig() {
@@ -634,8 +397,7 @@ core::ModelOptions MakeModelOptions(const Config& config) {
   return options;
 }
 
-void ValidateAgainstModel(const Config& config, const core::Model& model,
-                          const ValidationOptions& options) {
+void ValidateAgainstModel(const Config& config, const core::Model& model) {
   std::vector<std::string> problems;
   const std::string robot = model.robot_name().empty() ? model.source() : model.robot_name();
   const auto problem = [&](const ConfigLocation& where, const std::string& message) {
@@ -679,33 +441,34 @@ void ValidateAgainstModel(const Config& config, const core::Model& model,
   }
   std::map<std::string, std::string> limb_of_joint;
   for (const LimbConfig& limb : config.limbs) {
-    if (limb.where.defaulted) {
-      if (!options.check_default_limbs) {
-        continue;
-      }
-      const bool none_known = std::none_of(
-          limb.joints.begin(), limb.joints.end(),
-          [&](const std::string& joint) { return model.FindJoint(joint).has_value(); });
-      if (none_known && !limb.joints.empty()) {
-        problem(limb.where, "none of the default (iCub) joints of this limb is a moving joint of " +
-                                robot + "; give limbs." + limb.name +
-                                " in the file ([] for none)");
-        continue;
-      }
-    }
     for (std::size_t i = 0; i < limb.joints.size(); ++i) {
       const std::string& joint = limb.joints[i];
       const ConfigLocation& where = limb.joint_where.at(i);
       if (!model.FindJoint(joint)) {
-        problem(where, "unknown joint '" + joint + "': not a moving joint of " + robot +
-                           (where.defaulted ? " (this is the iCub default; give limbs." +
-                                                  limb.name + " in the file)"
-                                            : ""));
+        problem(where, "unknown joint '" + joint + "': not a moving joint of " + robot);
         continue;
       }
       const auto [it, inserted] = limb_of_joint.emplace(joint, limb.name);
       if (!inserted) {
         problem(where, "joint '" + joint + "' is already in limb " + it->second);
+      }
+    }
+  }
+  if (config.controller.motors) {
+    // The motor description's joints: a typo there would leave a joint on a default motor.
+    const core::ActuationSpec& motors = *config.controller.motors;
+    for (const core::MotorGroupSpec& group : motors.groups) {
+      for (const std::string& joint : group.joints) {
+        if (!model.FindJoint(joint)) {
+          problems.push_back(group.where + ": unknown joint '" + joint +
+                             "': not a moving joint of " + robot);
+        }
+      }
+    }
+    for (const core::ActuationSpec::DirectMotor& direct : motors.direct) {
+      if (!model.FindJoint(direct.joint)) {
+        problems.push_back(direct.where + ": unknown joint '" + direct.joint +
+                           "': not a moving joint of " + robot);
       }
     }
   }

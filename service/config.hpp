@@ -16,28 +16,18 @@
 #include <string_view>
 #include <vector>
 
+#include "wbe/core/actuation.hpp"
+#include "wbe/core/control_setup.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/model.hpp"
+#include "wbe/yaml/config_error.hpp"
 
 namespace wbe::service {
 
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// Where a value was written: file, 1-based line and column, and its key path
-/// ("estimator.contacts[2].frame"). line == 0: not written in a file (a default, or a
-/// command-line flag: file "command line", key "--contacts").
-struct ConfigLocation {
-  std::string file;
-  int line = 0;
-  int column = 0;
-  std::string key;
-  bool defaulted = false;  ///< a built-in default, not written anywhere
-  /// "file:line:col: key", "file: key" or, for a default, "file: key (default)".
-  [[nodiscard]] std::string Describe() const;
-};
+/// The one configuration error of wbe (wbe/yaml/config_error.hpp).
+using ConfigError = yaml::ConfigError;
+/// Where a value was written: file, line, column and key path (wbe/yaml/config_error.hpp).
+using ConfigLocation = yaml::Location;
 
 /// One contact of estimator.contacts: a bare frame name is a full wrench.
 struct ContactConfig {
@@ -56,7 +46,7 @@ struct FtConfig {
 
 /// limbs.<name>: the joints of one limb, in the order they are published.
 struct LimbConfig {
-  std::string name;  ///< left_arm, right_arm, left_leg, right_leg, torso or head
+  std::string name;  ///< any name (the iCub's: left_arm, right_arm, left_leg, right_leg, torso, head)
   std::vector<std::string> joints;
   std::vector<ConfigLocation> joint_where;  ///< per joint
   ConfigLocation where;
@@ -79,6 +69,17 @@ struct DdsConfig {
   /// Inputs are stale after this many estimator.sample_period without a joint state, > 0.
   double stale_periods = 2.0;
   double status_rate_hz = 10.0;  ///< rate of <topic_prefix>status, > 0
+};
+
+/// controller: the regulators of `wbe serve` and the experiments (docs/config.md).
+struct ControllerConfig {
+  /// controller.motors: the shared motor description (config/motors.yaml), resolved against
+  /// the file's directory; empty: not given (no limb has a controller).
+  std::filesystem::path motors_file;
+  ConfigLocation motors_where;
+  /// The description loaded from motors_file (std::nullopt when not given).
+  std::optional<core::ActuationSpec> motors;
+  core::ControllerGains gains;  ///< lowpass_hz, impedance_rate, reference stiffnesses, limits
 };
 
 struct Config {
@@ -111,10 +112,11 @@ struct Config {
   } estimator;
 
   std::vector<FtConfig> ft;  ///< in file order
-  /// Always the six limbs, in the order left_arm, right_arm, left_leg, right_leg, torso, head;
-  /// a limb the file does not give keeps its iCub default.
+  /// The limbs of the file's `limbs` section, in file order; empty when the file has none
+  /// (then there is no per-limb view: no per-limb outputs, no controllers).
   std::vector<LimbConfig> limbs;
   DdsConfig dds;
+  ControllerConfig controller;
 };
 
 /// Setup: loads and strictly validates a YAML file (structure, types, ranges; not names).
@@ -128,13 +130,15 @@ Config LoadConfigFromString(std::string_view text, const std::string& source_nam
 std::string_view EmbeddedDefaultConfigText();
 /// The name that messages use for the embedded configuration.
 inline constexpr std::string_view kEmbeddedConfigName = "<embedded config/icub.yaml>";
+/// The text of config/motors.yaml as it was at build time: what the embedded configuration's
+/// `controller.motors: motors.yaml` reads (a file beside it does not exist).
+std::string_view EmbeddedMotorsText();
+inline constexpr std::string_view kEmbeddedMotorsName = "<embedded config/motors.yaml>";
 
 /// Setup: the default configuration: config/icub.yaml under the working directory if it
-/// exists, else the copy embedded in the binary at build time.
+/// exists (its controller.motors then relative to it), else the copy embedded in the binary at
+/// build time, whose `controller.motors: motors.yaml` is the embedded config/motors.yaml.
 Config LoadDefaultConfig();
-
-/// The six limbs with the iCub joint names (what a file that omits `limbs` gets).
-std::vector<LimbConfig> DefaultIcubLimbs();
 
 /// Setup: resolves robot.model with core::ResolveRobotModel; throws ConfigError naming the file
 /// and line when it is not given or not found.
@@ -143,26 +147,16 @@ std::filesystem::path ResolveModelPath(const Config& config);
 /// Setup: ModelOptions (sensors, base link) from robot.sensors and robot.base_frame.
 core::ModelOptions MakeModelOptions(const Config& config);
 
-struct ValidationOptions {
-  /// Check the limbs the file does not give (the iCub defaults). A tool that does not use
-  /// limbs (wbe replay) turns this off so that a config for another robot need not list them;
-  /// limbs written in the file are always checked.
-  bool check_default_limbs = true;
-};
-
 /// Setup: checks every name against the model (sensors in robot.sensors and ft, frames in
-/// robot.base_frame, estimator.contacts and estimator.imu_frame, joints in limbs) and that no
-/// joint belongs to two limbs. Throws ConfigError listing every problem, each with its file,
-/// line and key. A default limb none of whose joints exists gives one message for the limb.
-void ValidateAgainstModel(const Config& config, const core::Model& model,
-                          const ValidationOptions& options = {});
+/// robot.base_frame, estimator.contacts and estimator.imu_frame, joints in limbs and in the
+/// controller's motor description) and that no joint belongs to two limbs. Throws ConfigError
+/// listing every problem, each with its file, line and key.
+void ValidateAgainstModel(const Config& config, const core::Model& model);
 
 /// Setup: EstimatorOptions from the config: contacts (as Contact entries when any has a kind
 /// other than a bare frame, else as default_contact_frames so the estimator names the
 /// sub-models), ft preprocessing indexed like model.sensors(), imu frame, derivatives, filter
 /// and staleness settings. Call ValidateAgainstModel first.
 core::EstimatorOptions MakeEstimatorOptions(const Config& config, const core::Model& model);
-
-std::string_view ToString(core::ContactKind kind);
 
 }  // namespace wbe::service

@@ -1,9 +1,13 @@
 # Writes a C++ source that holds a YAML file as a raw string literal (run with cmake -P).
-#   cmake -DINPUT=config/icub.yaml -DOUTPUT=embedded_config.cpp -P config_embed.cmake
-# Used by the wbe service so that the binary carries its default configuration
-# (service/config.hpp: EmbeddedDefaultConfigText).
+#   cmake -DINPUT=config/icub.yaml -DOUTPUT=embedded_config.cpp [-DFUNCTION=Name] -P config_embed.cmake
+# Used by the wbe service so that the binary carries its default configuration and the motor
+# description it names (service/config.hpp: EmbeddedDefaultConfigText, EmbeddedMotorsText).
+# FUNCTION is the name of the generated function (default EmbeddedDefaultConfigText).
 if(NOT DEFINED INPUT OR NOT DEFINED OUTPUT)
   message(FATAL_ERROR "config_embed.cmake: set INPUT and OUTPUT")
+endif()
+if(NOT DEFINED FUNCTION)
+  set(FUNCTION EmbeddedDefaultConfigText)
 endif()
 file(READ "${INPUT}" text)
 set(delimiter "wbe_yaml")
@@ -19,7 +23,7 @@ file(WRITE "${OUTPUT}.tmp"
   "namespace {\n"
   "constexpr char kText[] = R\"${delimiter}(${text})${delimiter}\";\n"
   "}  // namespace\n\n"
-  "std::string_view EmbeddedDefaultConfigText() { return {kText, sizeof(kText) - 1}; }\n\n"
+  "std::string_view ${FUNCTION}() { return {kText, sizeof(kText) - 1}; }\n\n"
   "}  // namespace wbe::service\n")
 file(COPY_FILE "${OUTPUT}.tmp" "${OUTPUT}" ONLY_IF_DIFFERENT)
 file(REMOVE "${OUTPUT}.tmp")

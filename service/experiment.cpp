@@ -45,8 +45,6 @@ const std::vector<std::string>& kArmJoints = experiment::ArmJoints();
 const std::vector<double> kStiffnessPoseDeg = {-30.0, 37.0, 6.0, 73.0};
 /// The regulator's pole, the paper's choice (Sec. IV-B) [Hz].
 constexpr double kLowpassHz = 2.0;
-/// Impedance-loop rate a [1/s] of the decoupling gain (ArmControlParams, docs/experiments.md).
-constexpr double kImpedanceRate = 8.0;
 /// Each push's data point: the mean over the last this many seconds of its plateau.
 constexpr double kPlateauAverage = 1.0;  // [s]
 
@@ -79,8 +77,8 @@ Context LoadContext(const ExperimentOptions& options) {
 /// stiffness (torque mode): LimbImpedanceParams over kArmJoints.
 core::LimbControlParams ArmControlParams(const Context& c, double kd_ref, double lowpass_hz) {
   return LimbImpedanceParams("right_arm", kArmJoints,
-                             LimbMotorParams(*c.model, c.actuators, kArmJoints), kd_ref,
-                             lowpass_hz, kDt);
+                             LimbMotorParams(c.actuators.motors, kArmJoints), kd_ref, lowpass_hz,
+                             kDt);
 }
 
 std::unique_ptr<Rig> MakeRig(const Context& c, const RigSetup& setup,
@@ -826,78 +824,6 @@ void Plot(const ExperimentOptions& o) {
 }  // namespace
 
 std::filesystem::path DefaultActuatorFile() { return FindFile("config/actuators.yaml"); }
-
-LimbMotors LimbMotorParams(const core::Model& model, const sim::ActuatorConfig& actuators,
-                           const std::vector<std::string>& joints) {
-  const int n = static_cast<int>(joints.size());
-  LimbMotors limb;
-  limb.T = core::MatX::Zero(n, n);
-  limb.motors.resize(n);
-  limb.volts_per_nm = core::VecX::Zero(n);
-  limb.damping = core::VecX::Zero(n);
-  limb.voltage_limit = core::VecX::Zero(n);
-  std::vector<bool> done(n, false);
-  for (const sim::ActuatorGroup& group : actuators.groups) {
-    std::vector<int> local;
-    for (core::JointIndex j : group.joints) {
-      int found = -1;
-      for (int i = 0; i < n; ++i) {
-        if (model.JointIndexOf(joints[i]) == j) {
-          found = i;
-        }
-      }
-      local.push_back(found);
-    }
-    const bool any = std::any_of(local.begin(), local.end(), [](int i) { return i >= 0; });
-    if (!any) {
-      continue;
-    }
-    if (std::any_of(local.begin(), local.end(), [](int i) { return i < 0; })) {
-      throw std::runtime_error(actuators.source + ": actuator group '" + group.name +
-                               "' couples a controlled joint with a joint outside the set");
-    }
-    for (std::size_t a = 0; a < local.size(); ++a) {
-      const sim::MotorParams& m = group.motors[a];
-      limb.motors[local[a]] = group.motor_names[a];
-      limb.volts_per_nm[local[a]] = m.resistance / (m.gear_ratio * m.torque_constant);
-      limb.damping[local[a]] = m.gear_ratio * m.gear_ratio * m.torque_constant *
-                               m.back_emf_constant / m.resistance;
-      limb.voltage_limit[local[a]] = m.voltage_limit;
-      done[local[a]] = true;
-      for (std::size_t b = 0; b < local.size(); ++b) {
-        limb.T(local[a], local[b]) = group.T(static_cast<int>(a), static_cast<int>(b));
-      }
-    }
-  }
-  for (int i = 0; i < n; ++i) {
-    if (!done[i]) {
-      throw std::runtime_error(actuators.source + ": no actuator drives '" + joints[i] + "'");
-    }
-  }
-  return limb;
-}
-
-core::LimbControlParams LimbImpedanceParams(const std::string& name,
-                                            const std::vector<std::string>& joints,
-                                            const LimbMotors& motors, double kd_ref,
-                                            double lowpass_hz, double sample_period) {
-  if (!(kd_ref > 0.0) || !std::isfinite(kd_ref)) {
-    throw std::invalid_argument(name + ": reference stiffness must be finite and > 0, got " +
-                                std::to_string(kd_ref));
-  }
-  core::LimbControlParams p;
-  p.name = name;
-  p.joints = joints;
-  p.T = motors.T;
-  p.motors = motors.motors;
-  p.kp = (kImpedanceRate / kd_ref) * motors.damping.asDiagonal() * motors.T *
-         motors.T.transpose();
-  p.volts_per_newton_metre = motors.volts_per_nm;
-  p.voltage_limit = motors.voltage_limit;
-  p.lowpass_hz = lowpass_hz;
-  p.sample_period = sample_period;
-  return p;
-}
 
 const std::vector<std::string>& ExperimentNames() {
   static const std::vector<std::string> names = {"identify_elbow", "lowpass_regulator",

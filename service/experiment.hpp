@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wbe/core/control.hpp"
+#include "wbe/core/control_setup.hpp"
 
 namespace wbe::sim {
 struct ActuatorConfig;  // wbe/sim/actuators.hpp (wbe::sim is private to wbe_service)
@@ -50,29 +51,10 @@ nlohmann::ordered_json RunExperiment(const ExperimentOptions& options);
 /// config/actuators.yaml under the working directory if it exists, else in the source tree.
 std::filesystem::path DefaultActuatorFile();
 
-/// The physical parameters behind one limb's regulator, from an actuator description.
-struct LimbMotors {
-  core::MatX T;                     ///< n x n block-diagonal coupling over the joints
-  std::vector<std::string> motors;  ///< in T's row order
-  core::VecX volts_per_nm;          ///< S = R / (N K_t) [V / (N m)]
-  core::VecX damping;               ///< B = N^2 K_t K_e / R at the gear output [N m s/rad]
-  core::VecX voltage_limit;         ///< [V]
-};
-
-/// Setup: T, S, B and the voltage limits for `joints` (model names, in this order). Throws
-/// std::runtime_error naming the actuator file and the joint or group when a joint has no
-/// actuator or a group couples a joint of the set with one outside it.
-LimbMotors LimbMotorParams(const core::Model& model, const sim::ActuatorConfig& actuators,
-                           const std::vector<std::string>& joints);
-
-/// Setup: the regulator for a commanded stiffness kd_ref [N m/rad] (impedance) or a reference
-/// stiffness (torque mode). The motors act as velocity sources (back-EMF damping B dominates),
-/// so the loop is  T q_dot ~ B^-1 k_p T^-T e ; the decoupling gain k_p = (a / kd_ref) B T T^T
-/// (a = 8 /s) makes it  q_dot = (a / kd_ref) e : every joint's impedance settles at the rate a
-/// whatever the coupling. Throws std::invalid_argument unless kd_ref is finite and > 0.
-core::LimbControlParams LimbImpedanceParams(const std::string& name,
-                                            const std::vector<std::string>& joints,
-                                            const LimbMotors& motors, double kd_ref,
-                                            double lowpass_hz, double sample_period);
+// LimbMotors, LimbMotorParams and LimbImpedanceParams live in core (wbe/core/control_setup.hpp),
+// built from the shared motor description (core::ActuationSpec), not the plant's file.
+using core::LimbImpedanceParams;
+using core::LimbMotorParams;
+using core::LimbMotors;
 
 }  // namespace wbe::service

@@ -124,8 +124,7 @@ ReplaySetup Setup(const ReplayOptions& options) {
     setup.notes.push_back("no --config and no --model: using the default configuration " +
                           setup.config.source);
   } else {
-    setup.config.source = "command line";
-    setup.config.limbs = DefaultIcubLimbs();  // unused by replay, not validated
+    setup.config.source = "command line";  // no limbs: replay's output has no per-limb field
   }
   Config& config = setup.config;
   ApplyFlags(options, &config);
@@ -149,9 +148,7 @@ ReplaySetup Setup(const ReplayOptions& options) {
   // gets a message that points at the flag or the config line; then the model for the run.
   {
     const core::Model names = core::Model::FromUrdfFile(urdf);
-    ValidationOptions validation;
-    validation.check_default_limbs = false;  // replay does not use limbs
-    ValidateAgainstModel(config, names, validation);
+    ValidateAgainstModel(config, names);
   }
   setup.model =
       std::make_unique<core::Model>(core::Model::FromUrdfFile(urdf, MakeModelOptions(config)));
@@ -172,15 +169,9 @@ ReplaySetup Setup(const ReplayOptions& options) {
   }
   setup.estimator_options = MakeEstimatorOptions(config, model);
   // The limbs the config names (the output format has no per-limb field, so this only keeps
-  // the estimator's setup the service's). Default (iCub) limbs are not validated for replay:
-  // they are passed only when the model has every one of their joints.
+  // the estimator's setup the service's).
   for (const LimbConfig& limb : config.limbs) {
-    const bool known = std::all_of(limb.joints.begin(), limb.joints.end(), [&](const auto& j) {
-      return model.FindJoint(j).has_value();
-    });
-    if (!limb.where.defaulted || known) {
-      setup.estimator_options.limbs.push_back({limb.name, limb.joints});
-    }
+    setup.estimator_options.limbs.push_back({limb.name, limb.joints});
   }
   // The replay format's `base` record is the motion of the base frame itself.
   if (!config.estimator.imu_frame.empty() && config.estimator.imu_frame != model.base_link()) {

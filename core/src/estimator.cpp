@@ -985,22 +985,6 @@ std::string Estimator::CheckContacts(std::span<const Contact> contacts) const {
 
 std::span<const Contact> Estimator::contacts() const { return impl_->active.contacts; }
 
-std::vector<LimbSpec> IcubLimbs() {
-  return {
-      {"left_arm",
-       {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow", "l_wrist_prosup",
-        "l_wrist_pitch", "l_wrist_yaw"}},
-      {"right_arm",
-       {"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "r_wrist_prosup",
-        "r_wrist_pitch", "r_wrist_yaw"}},
-      {"left_leg",
-       {"l_hip_pitch", "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll"}},
-      {"right_leg",
-       {"r_hip_pitch", "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll"}},
-      {"torso", {"torso_pitch", "torso_roll", "torso_yaw"}},
-      {"head", {"neck_pitch", "neck_roll", "neck_yaw"}},
-  };
-}
 
 void Estimator::ResetFilters() {
   Impl& m = *impl_;

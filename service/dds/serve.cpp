@@ -382,7 +382,7 @@ struct Service::Impl {
         continue;
       }
       try {
-        LimbMotors motors = LimbMotorParams(model, *actuators, limb.joints);
+        LimbMotors motors = LimbMotorParams(actuators->motors, limb.joints);
         controllers.back() = std::make_unique<core::LimbController>(
             model, LimbImpedanceParams(limb.name, limb.joints, motors,
                                        kTorqueReferenceStiffness, kLowpassHz, period));

@@ -18,3 +18,10 @@ else()
   message(WARNING "wbe_core is not static: the heap counter sees operator new only, not "
                   "Eigen's malloc")
 endif()
+
+# wbe_test_icub_limbs (icub_limbs.hpp): the iCub's limbs read from config/icub.yaml.
+add_library(wbe_test_icub_limbs STATIC icub_limbs.cpp)
+add_library(wbe::test_icub_limbs ALIAS wbe_test_icub_limbs)
+target_include_directories(wbe_test_icub_limbs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(wbe_test_icub_limbs PUBLIC wbe::core PRIVATE wbe::yaml wbe::warnings)
+target_compile_definitions(wbe_test_icub_limbs PRIVATE WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

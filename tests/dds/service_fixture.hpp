@@ -24,7 +24,8 @@ struct DefaultRobot {
   Config config;
   core::Model model;
   DefaultRobot()
-      : config(LoadConfigFromString(EmbeddedDefaultConfigText(), "<embedded>", WBE_SOURCE_DIR)),
+      : config(LoadConfigFromString(EmbeddedDefaultConfigText(), "<embedded>",
+                                    std::string(WBE_SOURCE_DIR) + "/config")),
         model(core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config))) {
     ValidateAgainstModel(config, model);
   }

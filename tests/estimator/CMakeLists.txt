@@ -4,6 +4,7 @@ add_executable(estimator_test ${estimator_test_sources})
 # alloc_test.cpp counts heap allocations around the per-sample calls with the shared counter
 # (tests/common/heap_counter.hpp: operator new/delete replaced, the malloc family wrapped).
 target_link_libraries(estimator_test PRIVATE wbe::core wbe::warnings wbe::test_heap_counter
+                                             wbe::test_icub_limbs
                                              GTest::gmock GTest::gtest_main)
 
 gtest_discover_tests(estimator_test

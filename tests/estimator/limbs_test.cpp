@@ -10,11 +10,13 @@
 #include <set>
 
 #include "estimator_test_util.hpp"
+#include "icub_limbs.hpp"
 
 namespace wbe::core::test {
 namespace {
 
 using ::testing::HasSubstr;
+using wbe::test::IcubLimbs;  // config/icub.yaml's limbs
 
 EstimatorOptions LimbOptions(std::vector<LimbSpec> limbs) {
   EstimatorOptions options = OptionsWithFrames(kFiveContacts);

@@ -275,7 +275,9 @@ TEST(Config, EmptyFileGivesDefaults) {
   EXPECT_TRUE(config.robot.model.empty());
   EXPECT_FALSE(config.robot.sensors.has_value());
   EXPECT_FALSE(config.estimator.contacts.has_value());
-  EXPECT_EQ(config.limbs.size(), 6U);
+  EXPECT_TRUE(config.limbs.empty()) << "no limbs section: no per-limb view (no built-in limbs)";
+  EXPECT_FALSE(config.controller.motors.has_value());
+  EXPECT_EQ(config.controller.gains.lowpass_hz, 2.0);
   EXPECT_EQ(config.dds.topic_prefix, "rt/wbe/");
 }
 
@@ -339,29 +341,74 @@ TEST(Config, BadNamesAgainstTheModelNameFileKeyAndLine) {
       << message;
 }
 
-TEST(Config, DefaultLimbsOnAnotherRobotSayTheyAreDefaults) {
+TEST(Config, AnotherRobotNamesItsOwnLimbs) {
   const core::Model arm =
       core::Model::FromUrdfFile(fs::path(WBE_TEST_DATA) / "two_sensor_arm.urdf");
-  const std::string yaml =
-      "limbs:\n  left_arm: [j1, j2]\n  right_arm: []\n  left_leg: []\n  right_leg: []\n"
-      "  torso: []\n";
-  const std::string message = ValidationError(yaml, arm);
-  EXPECT_EQ(message,
-            "check.yaml: limbs.head (default): none of the default (iCub) joints of this limb is "
-            "a moving joint of two_sensor_arm; give limbs.head in the file ([] for none)");
-  // A tool that does not use limbs can skip the defaults, never the limbs written in the file.
-  ValidationOptions skip;
-  skip.check_default_limbs = false;
-  ValidateAgainstModel(LoadConfigFromString(yaml, "check.yaml", "."), arm, skip);
+  // Any limb names, in file order; no iCub limb is implied.
+  const Config config =
+      LoadConfigFromString("limbs:\n  upper: [j1]\n  lower: [j2]\n", "check.yaml", ".");
+  ASSERT_EQ(config.limbs.size(), 2U);
+  EXPECT_EQ(config.limbs[0].name, "upper");
+  EXPECT_EQ(config.limbs[1].name, "lower");
+  ValidateAgainstModel(config, arm);
+  // Limbs written in the file are always checked.
   try {
     ValidateAgainstModel(LoadConfigFromString("limbs:\n  left_arm: [j1, j3]\n", "w.yaml", "."),
-                         arm, skip);
+                         arm);
     ADD_FAILURE() << "accepted j3";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),
               "w.yaml:2:18: limbs.left_arm[1]: unknown joint 'j3': not a moving joint of "
               "two_sensor_arm");
   }
+}
+
+// The one YAML dialect: a quoted number is a string, an empty string is an error, in every
+// configuration file (tests/sim checks the scenario and actuator files say the same).
+TEST(Config, QuotedNumbersAndEmptyStringsAreErrors) {
+  EXPECT_NE(LoadError("controller:\n  lowpass_hz: '2.0'\n")
+                .find("test.yaml:2:15: controller.lowpass_hz: expected a number, got the quoted "
+                      "string '2.0'"),
+            std::string::npos);
+  EXPECT_NE(LoadError("robot:\n  model: ''\n").find("robot.model: expected a non-empty string"),
+            std::string::npos);
+}
+
+TEST(Config, ControllerSectionReadsTheSharedMotorDescription) {
+  const Config config = LoadConfig(kIcubYaml);
+  ASSERT_TRUE(config.controller.motors.has_value());
+  EXPECT_EQ(config.controller.motors_file, (kSourceDir / "config" / "motors.yaml").lexically_normal());
+  EXPECT_EQ(config.controller.motors->groups.size(), 3U);
+  EXPECT_EQ(config.controller.gains.lowpass_hz, 2.0);
+  EXPECT_EQ(config.controller.gains.impedance_rate, 8.0);
+  EXPECT_EQ(config.controller.gains.torque_reference_stiffness, 0.3);
+  EXPECT_EQ(config.controller.gains.min_reference_stiffness, 0.1);
+  EXPECT_EQ(config.controller.gains.max_stiffness, 20.0);
+  EXPECT_EQ(config.controller.gains.max_torque, 20.0);
+  // The embedded copy reads the embedded motors.yaml, whatever the working directory.
+  const Config embedded = LoadConfigFromString(EmbeddedDefaultConfigText(),
+                                               std::string(kEmbeddedConfigName), "/nonexistent");
+  ASSERT_TRUE(embedded.controller.motors.has_value());
+  EXPECT_EQ(embedded.controller.motors->source, kEmbeddedMotorsName);
+  EXPECT_EQ(embedded.controller.motors->groups.size(), 3U);
+  // A right arm's regulator from the configuration alone: core's S, B and T.
+  const core::LimbMotors arm = core::LimbMotorParams(
+      *config.controller.motors,
+      {"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"});
+  EXPECT_TRUE(arm.T.topLeftCorner(3, 3).isApprox(core::ShoulderCouplingMatrix(0.6154), 0.0));
+  EXPECT_DOUBLE_EQ(arm.volts_per_nm[0], 1.5 / (100 * 0.05));  // large: R / (N K_t)
+  EXPECT_DOUBLE_EQ(arm.damping[3], 100.0 * 100.0 * 0.035 * 0.035 / 2.1);  // medium elbow
+  const core::LimbControlParams p = core::LimbControlParamsFor(
+      "right_arm", {"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"}, arm,
+      config.controller.gains, core::ReferenceStiffness(config.controller.gains, {}), 0.001);
+  EXPECT_EQ(p.lowpass_hz, 2.0);
+  EXPECT_EQ(p.max_torque, 20.0);
+  ValidateAgainstModel(config, Icub());
+  // A missing motors file is the key's error.
+  EXPECT_NE(LoadError("controller:\n  motors: nope.yaml\n")
+                .find("test.yaml:2:11: controller.motors: nope.yaml: cannot open the motor "
+                      "description"),
+            std::string::npos);
 }
 
 }  // namespace

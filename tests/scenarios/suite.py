@@ -498,6 +498,11 @@ def run_scenario(args):
             str(config["robot"]["model"]).endswith(".urdf"):
         config["robot"]["model"] = os.path.join(os.path.dirname(base_config),
                                                 config["robot"]["model"])
+    # The copy lives elsewhere: keep the motor description the base file names.
+    controller = config.get("controller") or {}
+    if "motors" in controller and not os.path.isabs(str(controller["motors"])):
+        controller["motors"] = os.path.join(os.path.dirname(os.path.abspath(base_config)),
+                                            controller["motors"])
     config_path = os.path.join(work, "config.yaml")
     with open(config_path, "w", encoding="utf-8") as f:
         yaml.safe_dump(config, f, sort_keys=False)

@@ -69,10 +69,6 @@ struct LimbSpec {
   std::vector<std::string> joints;  ///< moving-joint names, in the order they are reported
 };
 
-/// The iCub's six limbs (left_arm, right_arm, left_leg, right_leg, torso, head) with their
-/// joints, as config/icub.yaml lists them: the defaults of the per-limb view.
-std::vector<LimbSpec> IcubLimbs();
-
 struct EstimatorOptions {
   /// Contacts; empty means the default: one full wrench per sub-model at the frame named in
   /// `default_contact_frames` that lies in it.
