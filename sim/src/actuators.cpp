@@ -107,8 +107,8 @@ ActuatorConfig ParseActuatorConfig(const std::string& text, const core::Model& m
         } else if (key == "motor_classes") {
           in.ForEachKey(v, path, {},
                         [&](const std::string& name, const YAML::Node& m, const std::string& p) {
+                          rotor_where[name] = in.KeyWhere(p);  // before a nested ForEachKey
                           rotors[name] = ReadRotor(in, m, p);
-                          rotor_where[name] = in.KeyWhere(p);
                         });
         } else if (key == "default_transmission") {
           in.ForEachKey(v, path, {"stiffness", "damping"},
