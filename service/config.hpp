@@ -46,7 +46,8 @@ struct FtConfig {
 
 /// limbs.<name>: the joints of one limb, in the order they are published.
 struct LimbConfig {
-  std::string name;  ///< any name (the iCub's: left_arm, right_arm, left_leg, right_leg, torso, head)
+  /// Any name (the iCub's: left_arm, right_arm, left_leg, right_leg, torso, head).
+  std::string name;
   std::vector<std::string> joints;
   std::vector<ConfigLocation> joint_where;  ///< per joint
   ConfigLocation where;

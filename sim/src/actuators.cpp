@@ -176,7 +176,8 @@ ActuatorConfig ParseActuatorConfig(const std::string& text, const core::Model& m
     group.motor_names = spec.motor_names;
     for (const core::MotorSpec& motor : spec.motors) {
       const auto rotor = rotors.find(motor.class_name);
-      group.motors.push_back(Combine(motor, rotor == rotors.end() ? DefaultRotor() : rotor->second));
+      group.motors.push_back(
+          Combine(motor, rotor == rotors.end() ? DefaultRotor() : rotor->second));
     }
     group.T = spec.T;
     config.groups.push_back(std::move(group));

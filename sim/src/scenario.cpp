@@ -241,7 +241,8 @@ class ScenarioParser {
   Push ParsePush(const YAML::Node& v, const std::string& path) {
     Push push;
     bool has_frame = false;
-    in_.ForEachKey(v, path, {"frame", "point", "force", "moment", "axes", "start", "duration", "ramp"},
+    in_.ForEachKey(v, path,
+                   {"frame", "point", "force", "moment", "axes", "start", "duration", "ramp"},
                 [&](const std::string& key, const YAML::Node& x, const std::string& p) {
                   if (key == "frame") {
                     push.frame = Name(x, p, in_.String(x, p));
@@ -351,7 +352,8 @@ class ScenarioParser {
 
   NoiseSpec ParseNoise(const YAML::Node& v, const std::string& path, int n) {
     NoiseSpec spec = NoiseSpec::Ideal(n);
-    in_.ForEachKey(v, path, {"offset", "stddev", "drift", "random_walk", "saturation", "resolution"},
+    in_.ForEachKey(v, path,
+                   {"offset", "stddev", "drift", "random_walk", "saturation", "resolution"},
                 [&](const std::string& key, const YAML::Node& x, const std::string& p) {
                   core::VecX value(n);
                   if (x.IsSequence()) {
