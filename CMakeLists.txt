@@ -46,9 +46,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
 
+if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE)
+  find_package(yaml-cpp REQUIRED)  # wbe::yaml, the configuration files' reader
+endif()
 if(WBE_BUILD_SIM)
   pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
-  find_package(yaml-cpp REQUIRED)
 endif()
 if(WBE_BUILD_SERVICE)
   find_package(OpenMP REQUIRED)
@@ -58,6 +60,9 @@ if(WBE_BUILD_SERVICE)
 endif()
 
 add_subdirectory(core)
+if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE)
+  add_subdirectory(yaml)  # the strict YAML reader of every configuration file
+endif()
 if(WBE_BUILD_SIM)
   add_subdirectory(sim)
 endif()

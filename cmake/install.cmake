@@ -1,6 +1,6 @@
 # `cmake --install`: the public headers, the libraries wbe::core (and wbe::sim when built), a
 # CMake package (find_package(wbe REQUIRED COMPONENTS core sim)), and the `wbe` program when the
-# service is built. Only core/include and sim/include are installed: no private header of core
+# service is built. Only core/include, sim/include and yaml/include (with sim) are installed: no private header of core
 # or sim (core/src, sim/src) and neither wbe::warnings nor the resolver reach the export.
 
 set(WBE_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/wbe" CACHE STRING
@@ -12,11 +12,14 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/wbe/core
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wbe COMPONENT wbe_development
         FILES_MATCHING PATTERN "*.hpp")
 if(TARGET wbe_sim)
-  list(APPEND _wbe_exported wbe_sim)
+  # wbe::sim's public headers name wbe::yaml's ConfigError, so wbe::yaml comes with it.
+  list(APPEND _wbe_exported wbe_yaml wbe_sim)
   list(APPEND WBE_BUILT_COMPONENTS sim)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/sim/include/wbe/sim
-          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wbe COMPONENT wbe_development
-          FILES_MATCHING PATTERN "*.hpp")
+  foreach(_wbe_dir sim/include/wbe/sim yaml/include/wbe/yaml)
+    install(DIRECTORY ${PROJECT_SOURCE_DIR}/${_wbe_dir}
+            DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wbe COMPONENT wbe_development
+            FILES_MATCHING PATTERN "*.hpp")
+  endforeach()
 endif()
 
 install(TARGETS ${_wbe_exported} EXPORT wbeTargets

@@ -12,7 +12,10 @@ add_library(wbe_core
   src/offset_calibration.cpp
   src/cycle.cpp
   src/control.cpp
-  src/control_cycle.cpp)
+  src/control_cycle.cpp
+  src/actuation.cpp
+  src/control_setup.cpp
+  src/wire_names.cpp)
 add_library(wbe::core ALIAS wbe_core)
 set_target_properties(wbe_core PROPERTIES EXPORT_NAME core)
 target_include_directories(wbe_core PUBLIC

@@ -1,20 +1,11 @@
 #include "service/controller_setup.hpp"
 
-#include <exception>
 #include <memory>
 #include <utility>
 
-#include "service/experiment.hpp"
-#include "wbe/sim/actuators.hpp"
+#include "wbe/core/control_setup.hpp"
 
 namespace wbe::service {
-
-namespace {
-
-/// The regulator's pole, the paper's choice (Sec. IV-B) [Hz].
-constexpr double kLowpassHz = 2.0;
-
-}  // namespace
 
 std::vector<core::LimbSpec> LimbSpecs(const Config& config) {
   std::vector<core::LimbSpec> limbs;
@@ -24,26 +15,24 @@ std::vector<core::LimbSpec> LimbSpecs(const Config& config) {
   return limbs;
 }
 
-ControllerSetup MakeControllerSetup(const Config& config, const core::Model& model,
+ControllerSetup MakeControllerSetup(const Config& config, const core::Model& /*model*/,
                                     std::vector<core::LimbSpec> limbs) {
   ControllerSetup setup;
-  std::shared_ptr<const sim::ActuatorConfig> actuators;
-  try {
-    actuators = std::make_shared<const sim::ActuatorConfig>(
-        sim::LoadActuatorConfig(DefaultActuatorFile(), model));
-  } catch (const std::exception& error) {
-    setup.unavailable = "no actuator description (" + std::string(error.what()) + ")";
+  setup.gains = config.controller.gains;
+  if (!config.controller.motors) {
+    setup.unavailable = "no controller.motors in " + config.source;
     return setup;
   }
   const double period = config.estimator.sample_period;
-  auto motors = std::make_shared<std::vector<std::shared_ptr<LimbMotors>>>(limbs.size());
-  setup.factory = [&model, actuators, motors, limbs = std::move(limbs), period](
+  auto motors = std::make_shared<const core::ActuationSpec>(*config.controller.motors);
+  auto limb_motors = std::make_shared<std::vector<std::shared_ptr<core::LimbMotors>>>(limbs.size());
+  setup.factory = [motors, limb_motors, limbs = std::move(limbs), gains = setup.gains, period](
                       std::size_t l, double kd_ref) {
-    std::shared_ptr<LimbMotors>& m = (*motors)[l];
+    std::shared_ptr<core::LimbMotors>& m = (*limb_motors)[l];
     if (!m) {
-      m = std::make_shared<LimbMotors>(LimbMotorParams(model, *actuators, limbs[l].joints));
+      m = std::make_shared<core::LimbMotors>(core::LimbMotorParams(*motors, limbs[l].joints));
     }
-    return LimbImpedanceParams(limbs[l].name, limbs[l].joints, *m, kd_ref, kLowpassHz, period);
+    return core::LimbControlParamsFor(limbs[l].name, limbs[l].joints, *m, gains, kd_ref, period);
   };
   return setup;
 }

@@ -14,13 +14,14 @@ namespace wbe::service {
 /// What core::ControlCycle needs to build the limbs' regulators.
 struct ControllerSetup {
   core::ControlCycle::ParamsFactory factory;  ///< empty: no controller for any limb
-  core::ReferenceStiffness reference;
-  std::string unavailable;  ///< why `factory` is empty
+  core::ControllerGains gains;                ///< config.controller.gains
+  std::string unavailable;                    ///< why `factory` is empty
 };
 
-/// Setup: the regulator factory for `limbs` (LimbSpec per limb) of `model` from `config`. A
-/// configuration whose controller description cannot be loaded gives an empty factory and the
-/// reason (every limb then has mode off only).
+/// Setup: the regulator factory for `limbs` (LimbSpec per limb) from `config`'s controller
+/// section: its motor description (controller.motors) and gains. A configuration without a
+/// motor description gives an empty factory and the reason (every limb then has mode off
+/// only). `model` is not used beyond the signature's promise that the limbs are its joints.
 ControllerSetup MakeControllerSetup(const Config& config, const core::Model& model,
                                     std::vector<core::LimbSpec> limbs);
 

@@ -23,8 +23,6 @@ using nlohmann::ordered_json;
 
 inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kDeg = kPi / 180.0;
-/// The regulator's pole, the paper's choice (Sec. IV-B) [Hz].
-inline constexpr double kLowpassHz = 2.0;
 
 /// A file of the source tree: under the working directory if it is there, else in the source
 /// tree the program was built from.

@@ -31,9 +31,9 @@ class LocalRig final : public Rig {
                  setup.control_arm ? std::vector<core::LimbSpec>{{"right_arm", ArmJoints()}}
                                    : std::vector<core::LimbSpec>{},
                  [&c](std::size_t /*limb*/, double kd_ref) {
-                   return ArmControlParams(c, kd_ref, kLowpassHz);
+                   return ArmControlParams(c, kd_ref, c.config.controller.gains.lowpass_hz);
                  },
-                 core::ReferenceStiffness{}) {
+                 c.config.controller.gains) {
     const sim::Actuators& act = *sim_->actuators();
     u_ = core::VecX::Zero(act.nmotors());
     if (setup.control_arm) {

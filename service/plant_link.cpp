@@ -39,6 +39,7 @@ PlantLink::PlantLink(const Config& config, const core::Model& model,
       joint_writer_(participant_, topics_.joint_states, PlantOutputQos(config.dds)),
       imu_writer_(participant_, topics_.imu, PlantOutputQos(config.dds)),
       accel_writer_(participant_, topics_.joint_accelerations, PlantOutputQos(config.dds)),
+      imu_accel_writer_(participant_, topics_.imu_acceleration, PlantOutputQos(config.dds)),
       joints_(std::make_unique<JointStateBuilder>(JointNames(model), true, true, false)),
       accelerations_(std::make_unique<DynamicJointStateBuilder>(
           JointNames(model), std::vector<std::string>{"acceleration"})),
@@ -46,6 +47,9 @@ PlantLink::PlantLink(const Config& config, const core::Model& model,
       done_reader_(participant_, topics_.setpoints_done, OutputQos(config.dds)),
       u_joint_(core::VecX::Zero(model.nq())) {
   fed_inputs_ = {"joint_states", "imu", "joint_accelerations"};
+  if (imu_is_base_) {
+    fed_inputs_.push_back("imu_acceleration");  // the plant simulates the base's only
+  }
   const auto& used = config.robot.sensors;
   for (std::size_t s = 0; s < model.sensors().size(); ++s) {
     const std::string& name = model.sensors()[s].name;
@@ -60,6 +64,7 @@ PlantLink::PlantLink(const Config& config, const core::Model& model,
     }
   }
   imu_.header.frame_id = imu_frame_id_.data();
+  imu_accel_.header.frame_id = imu_frame_id_.data();
   imu_.orientation.w = 1.0;
   imu_.orientation_covariance[0] = -1.0;  // ROS: orientation not provided
   for (const LimbConfig& limb : config.limbs) {
@@ -146,6 +151,13 @@ void PlantLink::Publish(const sim::SimSample& s, bool publish_ft) {
   imu_.header.stamp = {stamp.sec, stamp.nanosec};
   const core::Vec3& acc = imu_is_base_ ? s.base_proper_acceleration : s.imu_proper_acceleration;
   const core::Vec3& gyro = imu_is_base_ ? s.base_angular_velocity : s.imu_angular_velocity;
+  if (imu_is_base_) {
+    // The base's angular acceleration (a sensor_msgs/Imu has none), before the IMU sample.
+    imu_accel_.header.stamp = imu_.header.stamp;
+    const core::Vec3& dw = s.base_angular_acceleration;
+    imu_accel_.accel.angular = {dw.x(), dw.y(), dw.z()};
+    (void)imu_accel_writer_.Write(imu_accel_);
+  }
   imu_.linear_acceleration = {acc.x(), acc.y(), acc.z()};
   imu_.angular_velocity = {gyro.x(), gyro.y(), gyro.z()};
   (void)imu_writer_.Write(imu_);

@@ -93,6 +93,8 @@ class PlantLink {
   Writer<msg::JointState> joint_writer_;
   Writer<msg::Imu> imu_writer_;
   Writer<msg::DynamicJointState> accel_writer_;
+  Writer<msg::AccelStamped> imu_accel_writer_;
+  msg::AccelStamped imu_accel_{};
   std::vector<Writer<msg::WrenchStamped>> ft_writers_;
   std::vector<bool> ft_fed_;
   std::vector<std::unique_ptr<WrenchStampedBuilder>> ft_messages_;

@@ -14,12 +14,12 @@ const Vec3 kUprightGravity(0.0, 0.0, -9.81);
 }  // namespace
 
 ControlCycle::ControlCycle(const Model& model, std::vector<LimbSpec> limbs,
-                           ParamsFactory factory, ReferenceStiffness reference,
+                           ParamsFactory factory, const ControllerGains& gains,
                            std::string no_factory_reason)
     : model_(&model),
       limbs_(std::move(limbs)),
       factory_(std::move(factory)),
-      reference_(reference),
+      gains_(gains),
       gravity_(model, kUprightGravity),
       g_(VecX::Zero(model.nq())),
       hold_(VecX::Zero(model.nq())) {
@@ -39,7 +39,7 @@ ControlCycle::ControlCycle(const Model& model, std::vector<LimbSpec> limbs,
       continue;
     }
     try {
-      ctl_[l] = std::make_unique<LimbController>(model, factory_(l, reference_.torque));
+      ctl_[l] = std::make_unique<LimbController>(model, factory_(l, ReferenceStiffness(gains_, {})));
       motor_to_joint_[l] = ctl_[l]->params().T.transpose();
     } catch (const std::exception& error) {
       ctl_[l].reset();
@@ -70,18 +70,13 @@ CommandReply ControlCycle::SetOff(std::size_t l) {
 }
 
 CommandReply ControlCycle::SetTorque(std::size_t l, std::span<const double> tau_desired) {
-  return Rebuild(l, reference_.torque, ControlMode::kTorque, tau_desired, {});
+  return Rebuild(l, ReferenceStiffness(gains_, {}), ControlMode::kTorque, tau_desired, {});
 }
 
 CommandReply ControlCycle::SetImpedance(std::size_t l, std::span<const double> stiffness,
                                         std::span<const double> q_desired) {
-  double kd_ref = reference_.impedance_min;
-  for (const double k : stiffness) {
-    if (std::isfinite(k)) {
-      kd_ref = std::max(kd_ref, k);
-    }
-  }
-  return Rebuild(l, kd_ref, ControlMode::kImpedance, stiffness, q_desired);
+  return Rebuild(l, ReferenceStiffness(gains_, stiffness), ControlMode::kImpedance, stiffness,
+                 q_desired);
 }
 
 CommandReply ControlCycle::Rebuild(std::size_t l, double kd_ref, ControlMode mode,

@@ -31,37 +31,7 @@
 
 namespace wbe::core {
 
-namespace {
-
-/// The name of an enum value from a table indexed by the value ("?" outside it).
-template <typename Enum, std::size_t N>
-std::string_view EnumName(Enum value, const std::array<std::string_view, N>& names) {
-  const auto i = static_cast<std::size_t>(value);
-  return i < N ? names[i] : std::string_view("?");
-}
-
-}  // namespace
-
-std::string_view ToString(ContactKind kind) {
-  static constexpr std::array<std::string_view, 3> kNames = {"wrench", "force",
-                                                             "force_direction"};
-  static_assert(static_cast<std::size_t>(ContactKind::kForceDirection) + 1 == kNames.size());
-  return EnumName(kind, kNames);
-}
-
-std::string_view ToString(SensorHealth health) {
-  static constexpr std::array<std::string_view, 5> kNames = {"ok", "non-finite", "saturated",
-                                                             "stale", "bad size"};
-  static_assert(static_cast<std::size_t>(SensorHealth::kBadSize) + 1 == kNames.size());
-  return EnumName(health, kNames);
-}
-
-std::string_view ToString(SubModelHealth health) {
-  static constexpr std::array<std::string_view, 4> kNames = {
-      "ok", "invalid sensor", "singular contact set", "sample rejected"};
-  static_assert(static_cast<std::size_t>(SubModelHealth::kRejected) + 1 == kNames.size());
-  return EnumName(health, kNames);
-}
+// ToString of ContactKind, SensorHealth and SubModelHealth: core/src/wire_names.cpp.
 
 namespace {
 
@@ -671,22 +641,6 @@ std::string Estimator::CheckContacts(std::span<const Contact> contacts) const {
 
 std::span<const Contact> Estimator::contacts() const { return impl_->active.contacts; }
 
-std::vector<LimbSpec> IcubLimbs() {
-  return {
-      {"left_arm",
-       {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow", "l_wrist_prosup",
-        "l_wrist_pitch", "l_wrist_yaw"}},
-      {"right_arm",
-       {"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "r_wrist_prosup",
-        "r_wrist_pitch", "r_wrist_yaw"}},
-      {"left_leg",
-       {"l_hip_pitch", "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll"}},
-      {"right_leg",
-       {"r_hip_pitch", "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll"}},
-      {"torso", {"torso_pitch", "torso_roll", "torso_yaw"}},
-      {"head", {"neck_pitch", "neck_roll", "neck_yaw"}},
-  };
-}
 
 void Estimator::ResetFilters() {
   Impl& m = *impl_;

@@ -251,6 +251,22 @@ InputFault ParseImu(const msg::Imu& m, StampParts previous, std::string_view fra
   return InputFault::kNone;
 }
 
+InputFault ParseImuAcceleration(const msg::AccelStamped& m, StampParts previous,
+                                std::string_view frame, core::Vec3* angular_acceleration) {
+  const char* id = m.header.frame_id;
+  if (id != nullptr && id[0] != '\0' && frame != id) {
+    return InputFault::kUnknownFrame;
+  }
+  if (!ValidStamp(m.header) || !Finite(m.accel.angular)) {
+    return InputFault::kNonFinite;
+  }
+  if (!After(PartsOf(m.header), previous)) {
+    return InputFault::kTimeBackwards;
+  }
+  *angular_acceleration << m.accel.angular.x, m.accel.angular.y, m.accel.angular.z;
+  return InputFault::kNone;
+}
+
 JointStateBuilder::JointStateBuilder(std::vector<std::string> names, bool position, bool velocity,
                                      bool effort, std::string frame_id)
     : names_(std::move(names)), frame_id_(std::move(frame_id)) {

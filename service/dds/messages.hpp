@@ -137,6 +137,11 @@ class WrenchParser {
 InputFault ParseImu(const msg::Imu& m, StampParts previous, std::string_view frame,
                     core::Vec3* proper_acceleration, core::Vec3* angular_velocity);
 
+/// geometry_msgs/AccelStamped -> the angular acceleration of the IMU frame [rad/s^2] (its
+/// coordinates; `linear` is not used). frame_id may be empty or `frame`.
+InputFault ParseImuAcceleration(const msg::AccelStamped& m, StampParts previous,
+                                std::string_view frame, core::Vec3* angular_acceleration);
+
 /// Owns a sensor_msgs/JointState with fixed names and preallocated value vectors.
 class JointStateBuilder {
  public:

@@ -42,6 +42,7 @@ Topics::Topics(const DdsConfig& dds, std::vector<std::string> sensor_names)
     : prefix(dds.topic_prefix) {
   joint_states = dds.input_prefix + "joint_states";
   joint_accelerations = dds.input_prefix + "dynamic_joint_states";
+  imu_acceleration = dds.input_prefix + "imu_acceleration";
   imu = dds.input_prefix + "imu";
   for (const std::string& s : sensor_names) {
     ft.push_back(dds.input_prefix + "ft/" + s);
@@ -123,7 +124,7 @@ struct Service::Impl {
         stale_limit(Duration(c.dds.stale_periods * c.estimator.sample_period)),
         status_period(Duration(1.0 / c.dds.status_rate_hz)),
         cycle(m, MakeEstimatorOptions(c, m)),
-        control(m, LimbSpecs(c), std::move(controllers.factory), controllers.reference,
+        control(m, LimbSpecs(c), std::move(controllers.factory), controllers.gains,
                 controllers.unavailable),
         participant(c.dds.domain_id),
         waitset(participant),

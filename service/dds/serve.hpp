@@ -42,6 +42,7 @@ namespace wbe::service::dds {
 struct Topics {
   std::string joint_states, imu;
   std::string joint_accelerations;  ///< optional: control_msgs/DynamicJointState
+  std::string imu_acceleration;     ///< optional: geometry_msgs/AccelStamped
   std::vector<std::string> ft;  ///< per model.sensors()
   std::string joint_torques, status, command, command_reply, setpoints_done;
   explicit Topics(const DdsConfig& dds, const core::Model& model);

@@ -11,6 +11,7 @@ ServeInputs::ServeInputs(const Participant& participant, const Topics& topics,
       joint_reader_(participant, topics.joint_states, InputQos(config.dds)),
       imu_reader_(participant, topics.imu, InputQos(config.dds)),
       accel_reader_(participant, topics.joint_accelerations, InputQos(config.dds)),
+      imu_accel_reader_(participant, topics.imu_acceleration, InputQos(config.dds)),
       joint_parser_(model, config.estimator.derivatives == core::DerivativeSource::kInput),
       accel_parser_(model),
       accel_(core::VecX::Zero(model.nq())),
@@ -28,11 +29,13 @@ ServeInputs::ServeInputs(const Participant& participant, const Topics& topics,
     names_.push_back(s.name);
   }
   names_.push_back("joint_accelerations");
+  names_.push_back("imu_acceleration");
   received_.assign(names_.size(), 0);
   dropped_.assign(names_.size(), 0);
   waitset->Attach(joint_reader_);
   waitset->Attach(imu_reader_);
   waitset->Attach(accel_reader_);
+  waitset->Attach(imu_accel_reader_);
   for (const auto& r : ft_readers_) {
     waitset->Attach(r);
   }
@@ -47,6 +50,9 @@ int ServeInputs::matched(std::size_t i) const {
   }
   if (i == acceleration_index()) {
     return accel_reader_.matched();
+  }
+  if (i == imu_acceleration_index()) {
+    return imu_accel_reader_.matched();
   }
   return ft_readers_[i - kFirstFt].matched();
 }
@@ -63,6 +69,22 @@ void ServeInputs::Drop(std::size_t input, InputFault fault, const char* topic,
 void ServeInputs::DrainSensors(bool restart, core::CycleInputs* cycle,
                                ServiceCounters* counters, ServeLog* log) {
   dds_sample_info_t info{};
+  // The IMU's angular acceleration first: a bridge writes it before the IMU sample it belongs to.
+  const std::size_t ia = imu_acceleration_index();
+  while (imu_accel_reader_.Take(&imu_accel_sample_, &info) == 1) {
+    ++received_[ia];
+    const InputFault fault = ParseImuAcceleration(
+        *imu_accel_sample_, imu_accel_received_ && !restart ? imu_accel_stamp_ : kNoStamp,
+        imu_frame_, &imu_accel_scratch_);
+    if (fault != InputFault::kNone) {
+      Drop(ia, fault, imu_accel_reader_.topic_name().c_str(), counters, log);
+      continue;
+    }
+    imu_accel_ = imu_accel_scratch_;
+    imu_accel_stamp_ = PartsOf(imu_accel_sample_->header);
+    imu_accel_t_ = SecondsOf(imu_accel_sample_->header);
+    imu_accel_received_ = true;
+  }
   while (imu_reader_.Take(&imu_sample_, &info) == 1) {
     ++received_[kImu];
     if (restart && imu_received_ && !After(PartsOf(imu_sample_->header), imu_stamp_)) {
@@ -77,8 +99,11 @@ void ServeInputs::DrainSensors(bool restart, core::CycleInputs* cycle,
     imu_t_ = SecondsOf(imu_sample_->header);
     imu_stamp_ = PartsOf(imu_sample_->header);
     imu_received_ = true;
-    // sensor_msgs/Imu carries no angular acceleration: the cycle differentiates the rate.
-    cycle->PushImu(imu_t_, acc_, gyro_, nullptr);
+    // sensor_msgs/Imu carries no angular acceleration: from <input_prefix>imu_acceleration when
+    // a sample with this stamp came, else the cycle differentiates the rate.
+    const bool carried = imu_accel_received_ && imu_accel_stamp_.sec == imu_stamp_.sec &&
+                         imu_accel_stamp_.nanosec == imu_stamp_.nanosec;
+    cycle->PushImu(imu_t_, acc_, gyro_, carried ? &imu_accel_ : nullptr);
   }
   const std::size_t a = acceleration_index();
   while (accel_reader_.Take(&accel_sample_, &info) == 1) {
@@ -141,6 +166,9 @@ bool ServeInputs::AccelerationsFor(StampParts stamp, core::VecX* ddq) const {
 void ServeInputs::Restart(StampParts stamp) {
   if (accel_received_ && After(accel_stamp_, stamp)) {
     accel_received_ = false;
+  }
+  if (imu_accel_received_ && After(imu_accel_stamp_, stamp)) {
+    imu_accel_received_ = false;
   }
   for (std::size_t s = 0; s < ft_stamp_.size(); ++s) {
     if (ft_received_[s] && After(ft_stamp_[s], stamp)) {

@@ -24,11 +24,15 @@ struct ServiceCounters;
 class ServeInputs {
  public:
   /// Index of an input in the per-input counts: 0 joint states, 1 IMU, 2 + s sensor s, then the
-  /// optional joint accelerations (acceleration_index()).
+  /// optional joint accelerations (acceleration_index()) and IMU angular acceleration
+  /// (imu_acceleration_index()).
   static constexpr std::size_t kJoint = 0;
   static constexpr std::size_t kImu = 1;
   static constexpr std::size_t kFirstFt = 2;
   [[nodiscard]] std::size_t acceleration_index() const { return kFirstFt + ft_readers_.size(); }
+  [[nodiscard]] std::size_t imu_acceleration_index() const { return acceleration_index() + 1; }
+  [[nodiscard]] bool imu_acceleration_received() const { return imu_accel_received_; }
+  [[nodiscard]] double imu_acceleration_time() const { return imu_accel_t_; }
 
   ServeInputs(const Participant& participant, const Topics& topics, const Config& config,
               const core::Model& model, WaitSet* waitset);
@@ -75,10 +79,12 @@ class ServeInputs {
   Reader<msg::JointState> joint_reader_;
   Reader<msg::Imu> imu_reader_;
   Reader<msg::DynamicJointState> accel_reader_;
+  Reader<msg::AccelStamped> imu_accel_reader_;
   std::vector<Reader<msg::WrenchStamped>> ft_readers_;
   Sample<msg::JointState> joint_sample_;
   Sample<msg::Imu> imu_sample_;
   Sample<msg::DynamicJointState> accel_sample_;
+  Sample<msg::AccelStamped> imu_accel_sample_;
   Sample<msg::WrenchStamped> ft_sample_;
   JointStateParser joint_parser_;
   std::vector<WrenchParser> ft_parsers_;
@@ -87,6 +93,10 @@ class ServeInputs {
   StampParts imu_stamp_{};
   bool imu_received_ = false;
   double imu_t_ = 0.0;
+  StampParts imu_accel_stamp_ = kNoStamp;
+  bool imu_accel_received_ = false;
+  double imu_accel_t_ = 0.0;
+  core::Vec3 imu_accel_ = core::Vec3::Zero(), imu_accel_scratch_ = core::Vec3::Zero();
   StampParts accel_stamp_ = kNoStamp;
   bool accel_received_ = false;
   double accel_t_ = 0.0;

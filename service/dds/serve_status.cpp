@@ -3,49 +3,20 @@
 #include <algorithm>
 
 #include "service/dds/serve.hpp"
+#include "wbe/core/wire_names.hpp"
 
 namespace wbe::service::dds {
 
 namespace {
 
-// Health and mode strings the status points at (static storage; the C type wants char*).
-char kHealthOk[] = "ok";
-char kHealthStale[] = "stale";
+// Health and mode strings the status points at: core's one table of wire names
+// (wbe/core/wire_names.hpp; static storage, never written through: the C type wants char*),
+// and the service's own never_received (not an estimator state).
+char* HealthString(core::SensorHealth health) { return const_cast<char*>(core::WireName(health)); }
+char* ModeString(core::ControlMode mode) { return const_cast<char*>(core::WireName(mode)); }
+char* const kHealthOk = HealthString(core::SensorHealth::kOk);
+char* const kHealthStale = HealthString(core::SensorHealth::kStale);
 char kHealthNever[] = "never_received";
-char kHealthNonFinite[] = "non_finite";
-char kHealthSaturated[] = "saturated";
-char kHealthBadSize[] = "bad_size";
-char kModeOff[] = "off";
-char kModeTorque[] = "torque";
-char kModeImpedance[] = "impedance";
-
-char* HealthString(core::SensorHealth health) {
-  switch (health) {
-    case core::SensorHealth::kOk:
-      return kHealthOk;
-    case core::SensorHealth::kNonFinite:
-      return kHealthNonFinite;
-    case core::SensorHealth::kSaturated:
-      return kHealthSaturated;
-    case core::SensorHealth::kStale:
-      return kHealthStale;
-    case core::SensorHealth::kBadSize:
-      return kHealthBadSize;
-  }
-  return kHealthNonFinite;
-}
-
-char* ModeString(core::ControlMode mode) {
-  switch (mode) {
-    case core::ControlMode::kOff:
-      return kModeOff;
-    case core::ControlMode::kTorque:
-      return kModeTorque;
-    case core::ControlMode::kImpedance:
-      return kModeImpedance;
-  }
-  return kModeOff;
-}
 
 }  // namespace
 
@@ -134,9 +105,10 @@ void ServeStatus::Publish(const ServiceCounters& c, const Latest& latest,
       t = inputs.imu_time();
       s.health = !got ? kHealthNever
                       : (latest.t - t > latest.stale_after ? kHealthStale : kHealthOk);
-    } else if (i == inputs.acceleration_index()) {
-      got = inputs.accelerations_received();
-      t = inputs.accelerations_time();
+    } else if (i == inputs.acceleration_index() || i == inputs.imu_acceleration_index()) {
+      const bool joints = i == inputs.acceleration_index();
+      got = joints ? inputs.accelerations_received() : inputs.imu_acceleration_received();
+      t = joints ? inputs.accelerations_time() : inputs.imu_acceleration_time();
       s.health = !got ? kHealthNever
                       : (latest.t - t > latest.stale_after ? kHealthStale : kHealthOk);
     } else {

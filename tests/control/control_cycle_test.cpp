@@ -47,7 +47,12 @@ ControlCycle MakeCycle() {
                         }
                         return Params(kd_ref);
                       },
-                      ReferenceStiffness{0.3, 0.1});
+                      [] {
+                        ControllerGains g;
+                        g.torque_reference_stiffness = 0.3;
+                        g.min_reference_stiffness = 0.1;
+                        return g;
+                      }());
 }
 
 TEST(ControlCycle, ALimbWhoseFactoryThrowsHasModeOffOnly) {

@@ -160,6 +160,23 @@ TEST(JointAccelerationParser, ReadsTheAccelerationInterfaceAndReportsFaults) {
   EXPECT_EQ(ddq, untouched);
 }
 
+TEST(ImuAccelerationParser, ReadsTheAngularPartAndChecksFrameFinitenessAndTime) {
+  std::string frame = "imu";
+  msg::AccelStamped a{};
+  a.header.frame_id = frame.data();
+  a.header.stamp = {2, 0};
+  a.accel.linear = {std::nan(""), 0.0, 0.0};  // unused, not checked
+  a.accel.angular = {0.5, -1.0, 2.0};
+  core::Vec3 dw = core::Vec3::Constant(-7.0);
+  ASSERT_EQ(ParseImuAcceleration(a, kNone, "imu", &dw), InputFault::kNone);
+  EXPECT_EQ(dw, core::Vec3(0.5, -1.0, 2.0));
+  EXPECT_EQ(ParseImuAcceleration(a, StampParts{2, 0}, "imu", &dw), InputFault::kTimeBackwards);
+  EXPECT_EQ(ParseImuAcceleration(a, kNone, "head", &dw), InputFault::kUnknownFrame);
+  a.accel.angular.y = INFINITY;
+  EXPECT_EQ(ParseImuAcceleration(a, kNone, "imu", &dw), InputFault::kNonFinite);
+  EXPECT_EQ(dw, core::Vec3(0.5, -1.0, 2.0));
+}
+
 TEST(WrenchAndImuParsers, CheckFrameFinitenessAndTime) {
   const core::Model& model = Chain();
   ASSERT_EQ(model.sensors().size(), 1u);

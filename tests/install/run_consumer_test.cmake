@@ -27,10 +27,11 @@ message(STATUS "install.consumer: installing ${WBE_BUILD_DIR} into ${prefix}")
 run("cmake --install" ${CMAKE_COMMAND} --install "${WBE_BUILD_DIR}" --prefix "${prefix}"
     --component wbe_development)
 
-# What a consumer gets must not include a private header of core or sim.
+# What a consumer gets must not include a private header of core or sim (wbe::yaml comes
+# with sim: its public headers name wbe::yaml's ConfigError).
 file(GLOB_RECURSE installed_headers RELATIVE "${prefix}/include" "${prefix}/include/*")
 foreach(header IN LISTS installed_headers)
-  if(NOT header MATCHES "^wbe/(core|sim)/[a-z_]+\\.hpp$")
+  if(NOT header MATCHES "^wbe/(core|sim|yaml)/[a-z_]+\\.hpp$")
     message(FATAL_ERROR "install.consumer: unexpected installed header include/${header}")
   endif()
   file(STRINGS "${prefix}/include/${header}" includes REGEX "^#include \"")

@@ -55,6 +55,10 @@ def write_config(source, work, derivatives):
         text = f.read()
     assert "  derivatives: input\n" in text, "config/icub.yaml changed: update this test"
     text = text.replace("  derivatives: input\n", f"  derivatives: {derivatives}\n")
+    # The copy lives elsewhere: its relative motor description must still be the shipped one.
+    assert "  motors: motors.yaml\n" in text, "config/icub.yaml changed: update this test"
+    text = text.replace("  motors: motors.yaml\n",
+                        f"  motors: {os.path.join(source, 'config', 'motors.yaml')}\n")
     path = os.path.join(work, f"icub_{derivatives}.yaml")
     with open(path, "w") as f:
         f.write(text)

@@ -19,18 +19,10 @@
 #include <vector>
 
 #include "wbe/core/control.hpp"
+#include "wbe/core/control_setup.hpp"
 #include "wbe/core/estimator.hpp"
 
 namespace wbe::core {
-
-/// The reference stiffness the regulator of a torque or impedance mode is built for.
-struct ReferenceStiffness {
-  /// In torque mode [N m/rad].
-  double torque = 0.3;
-  /// Lower bound in impedance mode, where the reference is max(this, max K_d) [N m/rad]:
-  /// softer K_d settle more slowly instead of raising the loop gain without bound.
-  double impedance_min = 0.1;
-};
 
 class ControlCycle {
  public:
@@ -40,8 +32,9 @@ class ControlCycle {
 
   /// Setup: `limbs` in output order. Every limb starts in mode off; a limb whose factory throws
   /// (or every limb, when `factory` is empty with `no_factory_reason`) has mode off only.
+  /// `gains` gives the reference stiffness of each mode (core::ReferenceStiffness).
   ControlCycle(const Model& model, std::vector<LimbSpec> limbs, ParamsFactory factory,
-               ReferenceStiffness reference, std::string no_factory_reason = {});
+               const ControllerGains& gains, std::string no_factory_reason = {});
 
   [[nodiscard]] std::size_t size() const { return limbs_.size(); }
   [[nodiscard]] const LimbSpec& limb(std::size_t l) const { return limbs_[l]; }
@@ -89,7 +82,7 @@ class ControlCycle {
   const Model* model_;
   std::vector<LimbSpec> limbs_;
   ParamsFactory factory_;
-  ReferenceStiffness reference_;
+  ControllerGains gains_;
   std::vector<std::unique_ptr<LimbController>> ctl_;
   std::vector<ControlMode> mode_;
   std::vector<std::string> unavailable_;
