@@ -19,16 +19,7 @@ namespace wbe::service {
 
 namespace {
 
-std::string Join(const std::vector<std::string>& items, std::string_view separator = ", ") {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (i > 0) {
-      out += separator;
-    }
-    out += items[i];
-  }
-  return out;
-}
+using yaml::Join;  // the YAML reader's, for the lists in messages
 
 using yaml::DescribeNode;
 using Reader = yaml::Reader;
