@@ -222,6 +222,12 @@ struct Service::Impl {
     if (!sensors_ok) {
       ++counters.sensor_stale_samples;
     }
+    counters.estimates_valid = cycle.valid();
+    // Setpoints first: the latency that matters to a torque loop is sensor -> setpoint. Then the
+    // estimates, then setpoints_done, which tells a lock-step plant that every output of this
+    // sample is out.
+    Control(!cycle.valid());
+    outputs.PublishSetpoints(control, &log);
     if (result != core::Status::kOk) {
       ++counters.estimator_errors;
       const std::string_view why = core::ToString(result);
@@ -232,9 +238,7 @@ struct Service::Impl {
       commands.AfterSample(&log);
       outputs.PublishEstimate(stamp, out, &log);
     }
-    counters.estimates_valid = cycle.valid();
-    Control(!cycle.valid());
-    outputs.PublishSetpoints(stamp, control, &log);
+    outputs.PublishDone(stamp);
     status.AddCycleTime(Seconds(std::chrono::steady_clock::now() - start));
   }
 
@@ -256,7 +260,8 @@ struct Service::Impl {
 
   void PublishZeroSetpoints() {
     Control(true);
-    outputs.PublishSetpoints(joint_stamp, control, &log);
+    outputs.PublishSetpoints(control, &log);
+    outputs.PublishDone(joint_stamp);
     ++counters.zero_setpoints_published;
   }
 

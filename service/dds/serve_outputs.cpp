@@ -75,7 +75,7 @@ void ServeOutputs::PublishEstimate(StampParts stamp, const core::EstimatorOutput
   }
 }
 
-void ServeOutputs::PublishSetpoints(StampParts stamp, const core::ControlCycle& control,
+void ServeOutputs::PublishSetpoints(const core::ControlCycle& control,
                                     ServeLog* log) {
   for (std::size_t l = 0; l < setpoint_writers_.size(); ++l) {
     std::span<double> u = setpoint_builders_[l]->data();
@@ -88,6 +88,9 @@ void ServeOutputs::PublishSetpoints(StampParts stamp, const core::ControlCycle& 
                 setpoint_writers_[l].topic_name().c_str());
     }
   }
+}
+
+void ServeOutputs::PublishDone(StampParts stamp) {
   done_.stamp = {stamp.sec, stamp.nanosec};
   (void)done_writer_.Write(done_);
 }

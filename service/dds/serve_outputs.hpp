@@ -34,9 +34,11 @@ class ServeOutputs {
   /// Cycle: per-limb tau_e, all joint torques and the contact wrenches of `out`, stamped.
   void PublishEstimate(StampParts stamp, const core::EstimatorOutput& out, ServeLog* log);
   /// Cycle: every limb's joint-space setpoints from `control` (zeros for a limb without a
-  /// controller), then `stamp` on setpoints_done (Float64MultiArray has no header; the
-  /// lock-step plant waits for this stamp).
-  void PublishSetpoints(StampParts stamp, const core::ControlCycle& control, ServeLog* log);
+  /// controller). Float64MultiArray has no header: PublishDone says which sample they answer.
+  void PublishSetpoints(const core::ControlCycle& control, ServeLog* log);
+  /// Cycle: `stamp` on setpoints_done, after every output of that sample: the lock-step plant
+  /// waits for it.
+  void PublishDone(StampParts stamp);
 
   /// The setpoints last published for limb l.
   [[nodiscard]] std::span<const double> setpoints(std::size_t l) const {
