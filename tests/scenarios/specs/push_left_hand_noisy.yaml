@@ -5,6 +5,9 @@
 # window. Add 0.05 N for the service's finite-difference ddq (push_left_hand.yaml): 1.25 N. The
 # mean error must vanish with the noise's zero mean: over 700 samples the mean of one axis has
 # sigma 0.2 / sqrt(700) = 0.0076 N; 5 of those, 0.04 N, bounds it.
+# Since wbe sim --dds sends the plant's accelerations (joints: control_msgs/DynamicJointState;
+# base: geometry_msgs/AccelStamped) the service differentiates nothing and the error is at
+# rounding (about 1e-13); the bound below is kept for a bridge that sends no accelerations.
 description: 5 N push at the left hand, F/T noise on
 scenario: ../../sim/fixtures/noisy_ft_push.yaml
 duration: 1.0
