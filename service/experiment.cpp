@@ -53,15 +53,16 @@ Context LoadContext(const ExperimentOptions& options) {
 }
 
 /// The right arm's regulator for a commanded stiffness k_d (impedance) or a reference
-/// stiffness (torque mode): LimbImpedanceParams over kArmJoints.
+/// stiffness (torque mode): LimbImpedanceParams over ArmJoints(), from the configuration's
+/// controller section (its motor description and impedance rate).
 core::LimbControlParams ArmControlParams(const Context& c, double kd_ref, double lowpass_hz) {
   if (!c.config.controller.motors) {
     throw std::runtime_error(c.config.source + ": the experiments' controller needs "
                              "controller.motors (the motor description, docs/config.md)");
   }
   return LimbImpedanceParams("right_arm", ArmJoints(),
-                             LimbMotorParams(*c.config.controller.motors, ArmJoints()), kd_ref,
-                             lowpass_hz, kDt, c.config.controller.gains.impedance_rate);
+                             LimbMotorParams(*c.config.controller.motors, ArmJoints()),
+                             kd_ref, lowpass_hz, kDt, c.config.controller.gains.impedance_rate);
 }
 
 // --- output helpers --------------------------------------------------------------------------

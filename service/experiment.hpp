@@ -1,7 +1,7 @@
 #pragma once
 /// `wbe experiment NAME --out DIR`: the paper's experiments (Sec. IV, Fig. 6-10, Table I) on the
-/// in-process plant (sim::Simulation) with core::Estimator and core::LimbController in the loop
-/// at 1 kHz. Each writes CSV files, summary.json and (through scripts/plot_experiment.py) PNG
+/// in-process plant (sim::Simulation) with core::EstimationCycle and core::ControlCycle in the
+/// loop at 1 kHz, as `wbe serve` runs them. Each writes CSV files, summary.json and (through scripts/plot_experiment.py) PNG
 /// figures into DIR. See docs/experiments.md.
 
 #include <cstdint>
@@ -46,9 +46,8 @@ const std::vector<std::string>& ExperimentNames();
 /// estimator error during the run, an unwritable output directory).
 nlohmann::ordered_json RunExperiment(const ExperimentOptions& options);
 
-// --- controller setup shared by the experiments and `wbe serve` (docs/experiments.md) ---
-
-/// config/actuators.yaml under the working directory if it exists, else in the source tree.
+/// The plant's config/actuators.yaml under the working directory if it exists, else in the
+/// source tree (the experiments' plant; the controllers come from config.controller).
 std::filesystem::path DefaultActuatorFile();
 
 // LimbMotors, LimbMotorParams and LimbImpedanceParams live in core (wbe/core/control_setup.hpp),

@@ -35,11 +35,13 @@ ControlCycle::ControlCycle(const Model& model, std::vector<LimbSpec> limbs,
     u_joint_[l] = VecX::Zero(size);
     u_motor_[l] = VecX::Zero(size);
     if (!factory_) {
-      unavailable_[l] = no_factory_reason.empty() ? "no controller configuration" : no_factory_reason;
+      unavailable_[l] =
+          no_factory_reason.empty() ? "no controller configuration" : no_factory_reason;
       continue;
     }
     try {
-      ctl_[l] = std::make_unique<LimbController>(model, factory_(l, ReferenceStiffness(gains_, {})));
+      ctl_[l] =
+          std::make_unique<LimbController>(model, factory_(l, ReferenceStiffness(gains_, {})));
       motor_to_joint_[l] = ctl_[l]->params().T.transpose();
     } catch (const std::exception& error) {
       ctl_[l].reset();
