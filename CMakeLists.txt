@@ -57,6 +57,7 @@ if(WBE_BUILD_SERVICE)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(CycloneDDS REQUIRED)
+  find_package(simdjson REQUIRED)  # the replay's JSON reader (service/replay_json_fast.hpp)
 endif()
 
 add_subdirectory(core)

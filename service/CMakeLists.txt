@@ -69,3 +69,7 @@ target_link_libraries(wbe_service PUBLIC wbe::idl)
 # when the working directory does not hold them.
 set_source_files_properties(experiment.cpp PROPERTIES
   COMPILE_DEFINITIONS WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The replay's JSON reader (service/replay_json_fast.hpp): simdjson's DOM parser (Debian's
+# libsimdjson-dev).
+target_link_libraries(wbe_service PRIVATE simdjson::simdjson)

@@ -1,10 +1,11 @@
 #include "service/replay_input.hpp"
 
-#include "service/replay_json.hpp"
+#include "service/replay_json_fast.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 
 namespace wbe::service {
@@ -749,6 +750,9 @@ ReplayLineParser::ReplayLineParser(const core::Estimator& estimator)
     frame_index_.emplace(model.frames()[f].name, static_cast<int>(f));
   }
   handler_ = std::make_unique<Handler>(*this);
+  reader_ = std::make_unique<FastJsonLineReader<Handler>>();
+  const char* json = std::getenv("WBE_REPLAY_JSON");
+  reference_reader_ = json != nullptr && std::string_view(json) == "reference";
 }
 
 ReplayLineParser::~ReplayLineParser() = default;
@@ -756,8 +760,11 @@ ReplayLineParser::~ReplayLineParser() = default;
 bool ReplayLineParser::Parse(std::string_view line, ReplaySample* sample) {
   Handler& h = *handler_;
   h.Reset(sample);
-  JsonLineReader<Handler> reader(line, &h, &key_buffer_);
-  reader.Read();
+  if (reference_reader_) {
+    JsonLineReader<Handler>(line, &h, &key_buffer_).Read();
+  } else {
+    reader_->Read(line, &h, &key_buffer_);
+  }
   if (h.failed) {
     if (sample->error.empty()) {
       sample->error = "malformed JSON";

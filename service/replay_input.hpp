@@ -4,8 +4,9 @@
 /// names, a missing joint in q, a wrong-length vector, a non-finite number, a wrong type, a
 /// duplicate key and malformed JSON each reject the line with a reason that names the key.
 ///
-/// The parser is a streaming (SAX) parser: it builds no JSON tree and, once its buffers have
-/// grown to the longest line seen, allocates only for error messages. One parser per thread.
+/// The JSON is read by simdjson (service/replay_json_fast.hpp), whose events drive a strict
+/// state machine: no tree of our own, and once the buffers have grown to the longest line seen,
+/// allocation only for error messages. One parser per thread.
 
 #include <memory>
 #include <string>
@@ -17,6 +18,9 @@
 #include "wbe/core/model.hpp"
 
 namespace wbe::service {
+
+template <class Handler>
+class FastJsonLineReader;
 
 /// One parsed input line.
 struct ReplaySample {
@@ -39,7 +43,9 @@ ReplaySample MakeReplaySample(const core::Estimator& estimator);
 class ReplayLineParser {
  public:
   /// Setup. `estimator` (its model and its contact rules, for per-line overrides) must outlive
-  /// the parser; only its const, thread-safe CheckContacts is used.
+  /// the parser; only its const, thread-safe CheckContacts is used. With the environment
+  /// variable WBE_REPLAY_JSON=reference, every line is read by the hand-written reference
+  /// reader (service/replay_json.hpp) instead of simdjson: for A/B checks and benchmarks.
   explicit ReplayLineParser(const core::Estimator& estimator);
   ~ReplayLineParser();
   ReplayLineParser(const ReplayLineParser&) = delete;
@@ -58,7 +64,9 @@ class ReplayLineParser {
   std::unordered_map<std::string, int> unused_sensor_index_;  ///< all_sensor_names() index
   std::unordered_map<std::string, int> frame_index_;
   std::unique_ptr<Handler> handler_;
+  std::unique_ptr<FastJsonLineReader<Handler>> reader_;
   std::string key_buffer_;  ///< the JSON reader's string buffer
+  bool reference_reader_ = false;  ///< WBE_REPLAY_JSON=reference
 };
 
 }  // namespace wbe::service

@@ -11,9 +11,10 @@ target_link_libraries(replay_generate PRIVATE wbe_replay_synthetic wbe::resolver
 add_executable(replay_test
   config_test.cpp
   json_reader_test.cpp
+  json_fast_reader_test.cpp
   replay_test.cpp)
 target_link_libraries(replay_test PRIVATE
-  wbe::service wbe_replay_synthetic wbe::warnings GTest::gtest_main)
+  wbe::service wbe_replay_synthetic wbe::warnings GTest::gtest_main simdjson::simdjson)
 target_compile_definitions(replay_test PRIVATE
   WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   WBE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -30,4 +31,18 @@ if(WBE_PYTHON3)
       --work-dir ${CMAKE_CURRENT_BINARY_DIR}/cli_end_to_end)
 else()
   message(WARNING "python3 not found: replay.cli_end_to_end is not run")
+endif()
+
+# The simdjson reader against the hand-written reference, whole program: every log kind
+# (synthetic, holed, saturated, bad lines, a plant log) must give byte-identical output and
+# stderr with WBE_REPLAY_JSON=reference and without (compare_replay_outputs.py).
+if(WBE_PYTHON3)
+  add_test(NAME replay.outputs_byte_identical
+    COMMAND ${WBE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/compare_replay_outputs.py
+      --old $<TARGET_FILE:wbe> --old-env WBE_REPLAY_JSON=reference --new $<TARGET_FILE:wbe>
+      --generate $<TARGET_FILE:replay_generate>
+      --arm-urdf ${CMAKE_CURRENT_SOURCE_DIR}/data/two_sensor_arm.urdf
+      --scenario ${PROJECT_SOURCE_DIR}/config/scenarios/static_pose.yaml
+      --config ${PROJECT_SOURCE_DIR}/config/icub.yaml
+      --work-dir ${CMAKE_CURRENT_BINARY_DIR}/outputs_byte_identical)
 endif()
