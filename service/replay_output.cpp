@@ -132,8 +132,14 @@ void EstimateWriter::AppendError(bool has_t, double t, std::string_view message,
   *text += '}';
 }
 
+void EstimateWriter::AppendKey(std::string_view key, std::string* text) {
+  *text += ",\"";
+  *text += key;
+  *text += "\":";
+}
+
 bool EstimateWriter::AppendEstimate(double t, const core::EstimatorOutput& out,
-                                    std::string* text) const {
+                                    std::string* text, std::string_view optional_keys) const {
   bool flagged = false;
   for (const core::SensorHealth health : out.sensor_health) {
     flagged = flagged || health != core::SensorHealth::kOk;
@@ -198,6 +204,8 @@ bool EstimateWriter::AppendEstimate(double t, const core::EstimatorOutput& out,
     *text += ']';
   }
   *text += '}';
+  // The optional keys, in the order the caller wrote them (docs/replay.md, "Optional outputs").
+  text->append(optional_keys);
   if (flagged) {
     *text += ",\"health\":{\"sensors\":{";
     bool first = true;

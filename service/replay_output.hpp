@@ -22,7 +22,16 @@ class EstimateWriter {
   /// every value that depends on an invalid estimate is null and a "health" object lists the
   /// unhealthy sensors and the withheld sub-models ({"sensors": {...}, "submodels": {...}}).
   /// Returns true when the record is flagged.
-  bool AppendEstimate(double t, const core::EstimatorOutput& out, std::string* text) const;
+  ///
+  /// `optional_keys`: the record's optional keys (docs/replay.md, "Optional outputs", e.g.
+  /// --locate's "located_contacts"), already formatted as `,"key":value...` by the caller with
+  /// AppendKey, AppendNumber and AppendString into a buffer it reuses; written verbatim after
+  /// "contact_wrenches" and before "health". Empty (the default): none.
+  bool AppendEstimate(double t, const core::EstimatorOutput& out, std::string* text,
+                      std::string_view optional_keys = {}) const;
+
+  /// Appends `,"key":` (the start of an optional key; `key` is a plain ASCII literal).
+  static void AppendKey(std::string_view key, std::string* text);
 
   /// Appends {"t": t or null, "error": message}.
   static void AppendError(bool has_t, double t, std::string_view message, std::string* text);

@@ -12,6 +12,7 @@ add_executable(replay_test
   config_test.cpp
   json_reader_test.cpp
   json_fast_reader_test.cpp
+  replay_output_test.cpp
   replay_test.cpp)
 target_link_libraries(replay_test PRIVATE
   wbe::service wbe_replay_synthetic wbe::warnings GTest::gtest_main simdjson::simdjson)
