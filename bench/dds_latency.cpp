@@ -58,6 +58,9 @@ struct Options {
   double seconds = 10.0;
   double rate_hz = 1000.0;
   double warmup = 1.0;  ///< [s] published before the measurement starts
+  /// Non-empty: a scripts/make_pki.sh directory; serve runs as its `serve` identity, this
+  /// program as `sim` (docs/security.md).
+  std::string security;
 };
 
 Options Parse(int argc, char** argv) {
@@ -80,10 +83,12 @@ Options Parse(int argc, char** argv) {
       o.rate_hz = std::stod(value());
     } else if (a == "--warmup") {
       o.warmup = std::stod(value());
+    } else if (a == "--security") {
+      o.security = value();
     } else {
       throw std::invalid_argument("unknown argument '" + a +
                                   "' (expected --wbe PATH [--domain N] [--seconds S] "
-                                  "[--rate HZ] [--warmup S])");
+                                  "[--rate HZ] [--warmup S] [--security PKI_DIR])");
     }
   }
   if (o.wbe.empty()) {
@@ -142,6 +147,9 @@ int Run(const Options& o) {
   // wbe serve, a separate process on the same machine.
   const std::string domain = std::to_string(o.domain);
   std::vector<std::string> args = {o.wbe, "serve", "--domain", domain};
+  if (!o.security.empty()) {
+    args.insert(args.end(), {"--security", o.security + "/serve"});
+  }
   std::vector<char*> argvp;
   for (std::string& a : args) {
     argvp.push_back(a.data());
@@ -152,7 +160,8 @@ int Run(const Options& o) {
     throw std::runtime_error("cannot start " + o.wbe);
   }
 
-  dds::Participant participant(o.domain);
+  dds::Participant participant(o.domain,
+                               o.security.empty() ? std::string() : o.security + "/sim");
   const dds::Topics topics(config.dds, model);
   const dds::QosSpec in_qos = dds::InputQos(config.dds);
   dds::Writer<dds::msg::JointState> joint_writer(participant, topics.joint_states, in_qos);

@@ -51,6 +51,7 @@ target_link_libraries(wbe PRIVATE wbe::service wbe::warnings)
 # `wbe echo` and `wbe sim --dds`.
 target_sources(wbe_service PRIVATE
   dds/dds.cpp
+  dds/security.cpp
   dds/messages.cpp
   dds/serve.cpp
   dds/serve_commands.cpp
@@ -64,6 +65,18 @@ target_sources(wbe_service PRIVATE
   sim_dds.cpp
   experiment_dds.cpp)
 target_link_libraries(wbe_service PUBLIC wbe::idl)
+
+# DDS Security (docs/security.md): the files are checked with OpenSSL before Cyclone loads its
+# builtin plugins, which Debian installs in a private directory beside libddsc.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(wbe_service PRIVATE OpenSSL::Crypto)
+find_path(WBE_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+        /usr/local/lib NO_DEFAULT_PATH)
+if(WBE_DDS_SECURITY_PLUGIN_DIR)
+  set_property(SOURCE dds/security.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+    WBE_DDS_SECURITY_PLUGIN_DIR="${WBE_DDS_SECURITY_PLUGIN_DIR}")
+endif()
 
 # wbe experiment: finds config/actuators.yaml and scripts/plot_experiment.py in the source tree
 # when the working directory does not hold them.

@@ -196,11 +196,26 @@ FtConfig ReadFtSensor(const Reader& reader, const std::string& sensor, const YAM
   return ft;
 }
 
+/// dds.security: {dir: DIR}, DIR relative to the file's directory (docs/security.md).
+void ReadDdsSecurity(const Reader& reader, const YAML::Node& node, const std::string& path,
+                     DdsConfig* dds) {
+  reader.ForEachKey(node, path, {"dir"},
+                    [&](const std::string& /*key*/, const YAML::Node& value,
+                        const std::string& key_path) {
+                      const std::string dir = reader.String(value, key_path);
+                      if (dir.empty()) {
+                        reader.Fail(value, key_path, "an empty security directory");
+                      }
+                      dds->security_dir = dir;
+                    });
+}
+
 void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& path,
              DdsConfig* dds) {
   reader.ForEachKey(
       node, path,
-      {"domain_id", "topic_prefix", "input_prefix", "stale_periods", "status_rate_hz", "qos"},
+      {"domain_id", "topic_prefix", "input_prefix", "stale_periods", "status_rate_hz", "qos",
+       "security"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "domain_id") {
           // Cyclone DDS accepts domain ids 0..232 (the RTPS port mapping's limit).
@@ -219,6 +234,8 @@ void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& pa
           dds->stale_periods = reader.NumberAtLeast(value, key_path, 0.0, true);
         } else if (key == "status_rate_hz") {
           dds->status_rate_hz = reader.NumberAtLeast(value, key_path, 0.0, true);
+        } else if (key == "security") {
+          ReadDdsSecurity(reader, value, key_path, dds);
         } else if (key == "qos") {
           reader.ForEachKey(
               value, key_path, {"reliability", "input_reliability", "depth"},
@@ -336,6 +353,9 @@ Config ParseConfig(std::string_view text, const std::string& source_name,
                             });
         } else if (key == "dds") {
           ReadDds(reader, value, path, &config.dds);
+          if (!config.dds.security_dir.empty() && config.dds.security_dir.is_relative()) {
+            config.dds.security_dir = (base_directory / config.dds.security_dir).lexically_normal();
+          }
         } else if (key == "controller") {
           ReadController(reader, value, path, base_directory, embedded, &config.controller);
         }

@@ -70,6 +70,9 @@ struct DdsConfig {
   /// Inputs are stale after this many estimator.sample_period without a joint state, > 0.
   double stale_periods = 2.0;
   double status_rate_hz = 10.0;  ///< rate of <topic_prefix>status, > 0
+  /// dds.security.dir: the DDS Security identity of every participant (docs/security.md),
+  /// relative to the file's directory; empty: unsecured. `--security DIR` overrides it.
+  std::filesystem::path security_dir;
 };
 
 /// controller: the regulators of `wbe serve` and the experiments (docs/config.md).

@@ -28,6 +28,7 @@ struct EchoOptions {
   long count = 0;
   double timeout = 0.0;
   bool best_effort = false;
+  std::string security;  ///< non-empty: overrides dds.security.dir
 };
 
 std::string Str(const char* s) { return s != nullptr ? s : ""; }
@@ -182,12 +183,15 @@ void RunEcho(const EchoOptions& o) {
   if (o.domain >= 0) {
     config.dds.domain_id = o.domain;
   }
+  if (!o.security.empty()) {
+    config.dds.security_dir = o.security;
+  }
   // A bare name is taken relative to the topic prefix: `wbe echo status`.
   std::string topic = o.topic;
   if (topic.rfind("rt/", 0) != 0) {
     topic = config.dds.topic_prefix + topic;
   }
-  dds::Participant participant(config.dds.domain_id);
+  dds::Participant participant(config.dds.domain_id, config.dds.security_dir);
   const std::string name = topic;
   if (EndsWith(name, "/status")) {
     Echo<msg::EstimatorStatus>(participant, topic, o);
@@ -236,6 +240,9 @@ void AddEchoCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--best-effort", options->best_effort,
                 "Subscribe best-effort (matches best-effort publishers too)");
+  cmd->add_option("--security", options->security,
+                  "DDS Security: the directory of this participant's identity "
+                  "(overrides dds.security.dir; docs/security.md)");
   cmd->callback([options] { RunEcho(*options); });
 }
 

@@ -40,6 +40,9 @@ Context LoadContext(const ExperimentOptions& options) {
   if (options.domain >= 0) {
     c.config.dds.domain_id = options.domain;
   }
+  if (!options.security.empty()) {
+    c.config.dds.security_dir = options.security;
+  }
   c.dds = options.dds;
   c.dds_timeout = options.dds_timeout;
   c.model = std::make_unique<core::Model>(

@@ -35,6 +35,7 @@ struct ExperimentOptions {
   bool dds = false;
   std::string config;          ///< wbe configuration (its dds section and limbs); empty: default
   int domain = -1;             ///< >= 0 overrides dds.domain_id
+  std::string security;        ///< non-empty: overrides dds.security.dir
   double dds_timeout = 10.0;   ///< [s] to wait for the service (discovery, each step)
 };
 

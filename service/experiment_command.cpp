@@ -44,6 +44,9 @@ void AddExperimentCommand(CLI::App& app) {
                   "wbe configuration, as given to wbe serve (default: the embedded one)");
   cmd->add_option("--domain", options->domain, "--dds: DDS domain id (overrides the config)")
       ->check(CLI::Range(0, 232));
+  cmd->add_option("--security", options->security,
+                  "--dds: DDS Security: the directory of this participant's identity "
+                  "(overrides dds.security.dir; docs/security.md)");
   cmd->add_option("--dds-timeout", options->dds_timeout,
                   "--dds: seconds to wait for wbe serve (discovery, each step)")
       ->check(CLI::Range(0.1, 600.0));

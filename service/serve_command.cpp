@@ -20,6 +20,7 @@ namespace {
 struct ServeOptions {
   std::string config;
   int domain = -1;
+  std::string security;  ///< non-empty: overrides dds.security.dir
 };
 
 void RunServe(const ServeOptions& options) {
@@ -28,12 +29,16 @@ void RunServe(const ServeOptions& options) {
   if (options.domain >= 0) {
     config.dds.domain_id = options.domain;
   }
+  if (!options.security.empty()) {
+    config.dds.security_dir = options.security;
+  }
   const core::Model model =
       core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config));
   ValidateAgainstModel(config, model);
   dds::Service service(config, model, stderr);
-  std::fprintf(stderr, "wbe serve: %s on DDS domain %d: inputs %s, %s, %s..., outputs under %s\n",
+  std::fprintf(stderr, "wbe serve: %s on DDS domain %d%s: inputs %s, %s, %s..., outputs under %s\n",
                model.robot_name().c_str(), config.dds.domain_id,
+               config.dds.security_dir.empty() ? "" : " (secured)",
                service.topics().joint_states.c_str(), service.topics().imu.c_str(),
                (config.dds.input_prefix + "ft/").c_str(), config.dds.topic_prefix.c_str());
   std::fflush(stderr);
@@ -62,6 +67,9 @@ void AddServeCommand(CLI::App& app) {
                   "YAML configuration (default: config/icub.yaml, else the embedded copy)");
   cmd->add_option("--domain", options->domain, "DDS domain id (overrides dds.domain_id)")
       ->check(CLI::Range(0, 232));
+  cmd->add_option("--security", options->security,
+                  "DDS Security: the directory of this participant's identity "
+                  "(overrides dds.security.dir; docs/security.md)");
   cmd->callback([options] { RunServe(*options); });
 }
 

@@ -24,6 +24,7 @@ struct SimDdsOptions {
   std::string actuators;      ///< overrides the scenario's actuators
   double duration = 0.0;      ///< > 0 overrides the scenario's
   int domain = -1;            ///< >= 0 overrides dds.domain_id
+  std::string security;       ///< non-empty: overrides dds.security.dir
   bool lockstep = false;
   std::string log;            ///< non-empty: also write the `wbe sim` log (with truth) here
   /// F/T dropout [s]: no F/T sample is published for start <= t < start + duration (a fault

@@ -306,6 +306,10 @@ void AddSimCommand(CLI::App& app) {
   cmd->add_option("--domain", dds->domain, "With --dds: DDS domain id (overrides dds.domain_id)")
       ->check(CLI::Range(0, 232))
       ->needs(dds_flag);
+  cmd->add_option("--security", dds->security,
+                  "With --dds: DDS Security: the directory of this participant's identity "
+                  "(overrides dds.security.dir; docs/security.md)")
+      ->needs(dds_flag);
   auto ft_dropout = std::make_shared<std::vector<double>>();
   cmd->add_option("--ft-dropout", *ft_dropout,
                   "With --dds: publish no F/T sample for START <= t < START + DURATION [s] "

@@ -44,6 +44,9 @@ void RunSimDds(const SimDdsOptions& options) {
   if (options.domain >= 0) {
     config.dds.domain_id = options.domain;
   }
+  if (!options.security.empty()) {
+    config.dds.security_dir = options.security;
+  }
   SimSetup setup =
       LoadSimSetup(options.scenario, options.model, options.actuators, options.duration);
   sim::Scenario& scenario = setup.scenario;

@@ -1,5 +1,7 @@
 #include "service/dds/dds.hpp"
 
+#include "service/dds/security.hpp"
+
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -42,15 +44,27 @@ QosPtr MakeQos(const QosSpec& spec) {
 
 std::string_view Retcode(dds_return_t code) { return dds_strretcode(code); }
 
-Participant::Participant(int domain_id) : domain_id_(domain_id) {
+Participant::Participant(int domain_id, const std::filesystem::path& security_dir)
+    : domain_id_(domain_id) {
   if (domain_id < 0 || domain_id > 232) {
     throw DdsError("DDS domain id " + std::to_string(domain_id) + " is outside 0..232");
   }
-  handle_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+  QosPtr qos;
+  if (!security_dir.empty()) {
+    const SecurityFiles files = CheckSecurityDir(security_dir);  // names a bad file
+    qos.reset(dds_create_qos());
+    if (!qos) {
+      throw DdsError("dds_create_qos failed");
+    }
+    SetSecurityQos(qos.get(), files);
+  }
+  handle_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos.get(), nullptr);
   if (handle_ < 0) {
     const dds_return_t rc = handle_;
     handle_ = 0;
     throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain_id) +
+                   (security_dir.empty() ? std::string()
+                                         : " with the identity in " + security_dir.string()) +
                    ": " + std::string(Retcode(rc)) +
                    " (check CYCLONEDDS_URI; for loopback use config/cyclonedds-loopback.xml)");
   }

@@ -15,6 +15,7 @@
 #include <dds/dds.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -45,11 +46,14 @@ struct QosSpec {
 };
 
 /// A participant on one domain. Setup: throws DdsError naming the domain and the reason.
+/// `security_dir` non-empty: a secured participant with that directory's identity
+/// (service/dds/security.hpp, docs/security.md; SecurityError names a bad file).
 class Participant {
  public:
-  explicit Participant(int domain_id);
+  explicit Participant(int domain_id, const std::filesystem::path& security_dir = {});
   ~Participant();
-  Participant(Participant&& other) noexcept : handle_(std::exchange(other.handle_, 0)) {}
+  Participant(Participant&& other) noexcept
+      : handle_(std::exchange(other.handle_, 0)), domain_id_(other.domain_id_) {}
   Participant& operator=(Participant&& other) noexcept;
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

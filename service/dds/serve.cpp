@@ -126,7 +126,7 @@ struct Service::Impl {
         cycle(m, MakeEstimatorOptions(c, m)),
         control(m, LimbSpecs(c), std::move(controllers.factory), controllers.gains,
                 controllers.unavailable),
-        participant(c.dds.domain_id),
+        participant(c.dds.domain_id, c.dds.security_dir),
         waitset(participant),
         inputs(participant, topics, c, m, &waitset),
         outputs(participant, topics, c, m),
