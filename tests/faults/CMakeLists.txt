@@ -1,0 +1,26 @@
+# Fault injection (issue 15 item 4; docs/faults.md), loopback only, each test its own domain.
+# Subscriber faults (domain 215) and the short soak (216). More fault tests (kill -9 of the plant
+# or of wbe serve) are added by other branches with their own domains.
+add_executable(wbe_fault_subscriber fault_subscriber.cpp)
+target_link_libraries(wbe_fault_subscriber PRIVATE wbe::service wbe::warnings)
+target_include_directories(wbe_fault_subscriber PRIVATE ${PROJECT_SOURCE_DIR})
+
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(WBE_FAULTS_LOOPBACK
+  "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/config/cyclonedds-loopback.xml")
+if(WBE_BUILD_BENCHMARKS)
+  add_test(NAME faults.subscribers
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/subscriber_faults_test.py
+            $<TARGET_FILE:wbe_bench_dds_latency> $<TARGET_FILE:wbe>
+            $<TARGET_FILE:wbe_fault_subscriber> 215)
+  set_tests_properties(faults.subscribers PROPERTIES
+    ENVIRONMENT "${WBE_FAULTS_LOOPBACK}" TIMEOUT 400 LABELS "dds;faults")
+endif()
+
+# The soak's short version (scripts/soak.sh; the 30-minute run's figures are in docs/faults.md):
+# 30 s of serve and sim in real time, RSS growth <= 1 MB, no sample lost, no estimator error.
+add_test(NAME faults.soak_short
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/soak.sh --seconds 30 --domain 216
+          --wbe $<TARGET_FILE:wbe> --out ${CMAKE_CURRENT_BINARY_DIR}/soak_short)
+set_tests_properties(faults.soak_short PROPERTIES
+  ENVIRONMENT "${WBE_FAULTS_LOOPBACK}" TIMEOUT 300 LABELS "dds;faults")
