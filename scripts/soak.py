@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The soak run behind scripts/soak.sh (see its header; docs/faults.md).
 
-Usage: soak.py WBE SECONDS DOMAIN OUT_DIR
+Usage: soak.py WBE SECONDS DOMAIN OUT_DIR [REPORT_LOSS]
 """
 import json
 import os
@@ -26,6 +26,7 @@ def rss_kb(pid):
 
 def main():
     wbe, seconds, domain, out = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4]
+    report_loss = len(sys.argv) > 5 and sys.argv[5] == "1"
     warmup = min(60.0, seconds / 10.0)
     scenario = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config",
                             "scenarios", "demo.yaml")
@@ -120,7 +121,7 @@ def main():
         failures.append(f"no status from wbe serve: {run.stderr.strip()}")
     if result["rss_growth_kb"] is None or result["rss_growth_kb"] > RSS_LIMIT_KB:
         failures.append(f"RSS grew by {result['rss_growth_kb']} kB (limit {RSS_LIMIT_KB})")
-    if lost_running is None or lost_running != 0:
+    if lost_running is None or (lost_running != 0 and not report_loss):
         failures.append(f"{lost_running} samples lost after the first estimate "
                         f"({result['estimates']} estimates for {steps} plant steps)")
     if dropped != 0:

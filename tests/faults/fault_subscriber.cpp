@@ -6,7 +6,9 @@
 /// Prints "ready" once its readers exist, runs until SIGINT/SIGTERM, then prints the samples it
 /// took.
 ///
-/// Usage: wbe_fault_subscriber --domain N --take always|never [--keep-all]
+/// `--one-topic`: only the left arm's tau_e (a viewer of one limb).
+///
+/// Usage: wbe_fault_subscriber --domain N --take always|never [--keep-all] [--one-topic]
 
 #include <csignal>
 #include <cstdio>
@@ -52,10 +54,13 @@ int Run(int argc, char** argv) {
   int domain = -1;
   bool take = true;
   bool keep_all = false;
+  bool one_topic = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--keep-all") {
       keep_all = true;
+    } else if (a == "--one-topic") {
+      one_topic = true;
     } else if (a == "--domain" && i + 1 < argc) {
       domain = std::stoi(argv[++i]);
     } else if (a == "--take" && i + 1 < argc) {
@@ -65,7 +70,8 @@ int Run(int argc, char** argv) {
       }
       take = v == "always";
     } else {
-      throw std::invalid_argument("usage: --domain N --take always|never [--keep-all]");
+      throw std::invalid_argument(
+          "usage: --domain N --take always|never [--keep-all] [--one-topic]");
     }
   }
   const wbe::service::StopSignals signals;
@@ -77,17 +83,23 @@ int Run(int argc, char** argv) {
   std::vector<dds_entity_t> readers;
   const auto* joint_state = dds::Type<dds::msg::JointState>::Descriptor();
   for (const auto& limb : config.limbs) {
-    readers.push_back(RawReader(participant.handle(), joint_state,
-                                topics.ExternalTorques(limb.name), keep_all));
+    if (!one_topic || limb.name == "left_arm") {
+      readers.push_back(RawReader(participant.handle(), joint_state,
+                                  topics.ExternalTorques(limb.name), keep_all));
+    }
   }
-  readers.push_back(RawReader(participant.handle(), joint_state, topics.joint_torques, keep_all));
-  readers.push_back(RawReader(participant.handle(),
-                              dds::Type<dds::msg::EstimatorStatus>::Descriptor(), topics.status,
-                              keep_all));
-  for (const auto& c : config.estimator.contacts.value_or(std::vector<wbe::service::ContactConfig>{})) {
+  if (!one_topic) {
+    readers.push_back(
+        RawReader(participant.handle(), joint_state, topics.joint_torques, keep_all));
     readers.push_back(RawReader(participant.handle(),
-                                dds::Type<dds::msg::WrenchStamped>::Descriptor(),
-                                topics.Contact(c.frame), keep_all));
+                                dds::Type<dds::msg::EstimatorStatus>::Descriptor(),
+                                topics.status, keep_all));
+    for (const auto& c :
+         config.estimator.contacts.value_or(std::vector<wbe::service::ContactConfig>{})) {
+      readers.push_back(RawReader(participant.handle(),
+                                  dds::Type<dds::msg::WrenchStamped>::Descriptor(),
+                                  topics.Contact(c.frame), keep_all));
+    }
   }
   std::printf("ready\n");
   std::fflush(stdout);

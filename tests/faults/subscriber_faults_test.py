@@ -10,13 +10,22 @@ torques, the contacts and the status):
   baseline   none
   never      one that never takes (reliable keep-last 1)
   never_all  one that never takes, reliable KEEP_ALL (its history fills up and stays full)
-  ten        10 that take every sample
+  ten_viewers  10 that take every sample of one topic (the left arm's tau_e)
+  ten        10 that take every sample of every topic above
 The phases are interleaved over ROUNDS rounds, so a change of the machine's load (it is shared)
 hits every phase alike; a phase's latency is the median over its rounds of each run's p50. Every
 run must lose no sample; each phase's latency must be within 10 % of the baseline's (with a
 floor of 10 us: the resolution of a loaded 2-core machine).
-Usage: subscriber_faults_test.py BENCH WBE SUBSCRIBER DOMAIN [ROUNDS] [SECONDS]
+A phase that lost samples may be rerun (--retries N): a stall of the shared VM (seen here up to
+130 ms) overflows the inputs' 16-sample history in any phase, baseline included, while a fault
+of the service repeats. With --latency the 10 % latency criterion is asserted too. ctest does not (house rule: no timed
+tests; this machine is shared): it runs at 250 Hz and asserts only that no sample is lost and
+that the taking subscribers receive; bench/run_subscriber_faults.sh runs it at 1 kHz with
+--latency for the figures in docs/faults.md.
+Usage: subscriber_faults_test.py BENCH WBE SUBSCRIBER DOMAIN [--rounds N] [--seconds S]
+       [--rate HZ] [--latency] [--phases baseline,never,...]
 """
+import argparse
 import json
 import signal
 import statistics
@@ -28,6 +37,7 @@ PHASES = {
     "baseline": [],
     "never": [["--take", "never"]],
     "never_all": [["--take", "never", "--keep-all"]],
+    "ten_viewers": [["--take", "always", "--one-topic"]] * 10,
     "ten": [["--take", "always"]] * 10,
 }
 
@@ -61,32 +71,52 @@ def stop(procs):
 
 
 def main():
-    bench, wbe, subscriber, domain = sys.argv[1:5]
-    rounds = int(sys.argv[5]) if len(sys.argv) > 5 else 2
-    seconds = sys.argv[6] if len(sys.argv) > 6 else "3"
-    p50 = {name: [] for name in PHASES}
-    p99 = {name: [] for name in PHASES}
+    ap = argparse.ArgumentParser()
+    ap.add_argument("bench")
+    ap.add_argument("wbe")
+    ap.add_argument("subscriber")
+    ap.add_argument("domain")
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--seconds", default="3")
+    ap.add_argument("--rate", default="1000")
+    ap.add_argument("--latency", action="store_true")
+    ap.add_argument("--retries", type=int, default=0,
+                    help="rerun a phase that lost samples up to N times (a stall of the shared "
+                         "machine loses samples in any phase; a fault of the service repeats)")
+    ap.add_argument("--phases", default=",".join(PHASES), help="comma-separated, from " +
+                    ", ".join(PHASES))
+    a = ap.parse_args()
+    bench, wbe, subscriber, domain = a.bench, a.wbe, a.subscriber, a.domain
+    rounds, seconds = a.rounds, a.seconds
+    phases = {n: PHASES[n] for n in a.phases.split(",")}
+    phases.setdefault("baseline", [])
+    p50 = {name: [] for name in phases}
+    p99 = {name: [] for name in phases}
     failures = []
     for r in range(rounds):
-        for name, specs in PHASES.items():
-            subs = start_subscribers(subscriber, domain, specs)
-            try:
-                run = subprocess.run([bench, "--wbe", wbe, "--domain", domain, "--seconds",
-                                      seconds, "--warmup", "1.5"], capture_output=True,
-                                     text=True, timeout=120)
-            finally:
-                taken = stop(subs)
-            if not run.stdout.strip():
-                raise RuntimeError(f"{name}: the benchmark printed nothing: {run.stderr}")
-            result = json.loads(run.stdout.strip().splitlines()[-1])
-            print(f"round {r} {name}: {json.dumps(result)}; subscribers took {taken}",
-                  flush=True)
+        for name, specs in phases.items():
+            for attempt in range(a.retries + 1):
+                subs = start_subscribers(subscriber, domain, specs)
+                try:
+                    run = subprocess.run([bench, "--wbe", wbe, "--domain", domain, "--seconds",
+                                          seconds, "--warmup", "1.5", "--rate", a.rate],
+                                         capture_output=True, text=True, timeout=120)
+                finally:
+                    taken = stop(subs)
+                if not run.stdout.strip():
+                    raise RuntimeError(f"{name}: the benchmark printed nothing: {run.stderr}")
+                result = json.loads(run.stdout.strip().splitlines()[-1])
+                print(f"round {r} {name} (attempt {attempt}): {json.dumps(result)}; "
+                      f"subscribers took {taken}", flush=True)
+                if result["lost"] == 0:
+                    break
             if result["lost"] != 0 or result["serve_exit"] != 0:
                 failures.append(f"round {r} {name}: {result['lost']} samples lost, serve exit "
                                 f"{result['serve_exit']}")
-            if name == "ten" and min(taken) < 0.9 * result["samples"]:
-                failures.append(f"round {r} ten: a taking subscriber took only {min(taken)} "
-                                f"samples of {result['samples']} x topics")
+            if name.startswith("ten") and min(taken) < result["samples"]:
+                failures.append(f"round {r} {name}: a taking subscriber took only {min(taken)} "
+                                f"samples (fewer than the {result['samples']} tau_e of one "
+                                f"limb alone)")
             p50[name].append(result["latency_us"]["p50"])
             p99[name].append(result["latency_us"]["p99"])
             time.sleep(0.5)
@@ -96,7 +126,7 @@ def main():
                     for n, v in p50.items()))
     for name, values in p50.items():
         m = statistics.median(values)
-        if m > base + max(0.10 * base, 10.0):
+        if a.latency and m > base + max(0.10 * base, 10.0):
             failures.append(f"{name}: median p50 {m:.1f} us vs baseline {base:.1f} us "
                             f"(> 10 %)")
     if failures:
