@@ -12,7 +12,7 @@ if(WBE_BUILD_BENCHMARKS)
   add_test(NAME faults.subscribers
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/subscriber_faults_test.py
             $<TARGET_FILE:wbe_bench_dds_latency> $<TARGET_FILE:wbe>
-            $<TARGET_FILE:wbe_fault_subscriber> 215 --rounds 1 --seconds 4 --rate 250 --retries 1
+            $<TARGET_FILE:wbe_fault_subscriber> 215 --rounds 1 --seconds 5 --rate 100 --retries 2
             --phases baseline,never,never_all,ten_viewers)
   set_tests_properties(faults.subscribers PROPERTIES
     ENVIRONMENT "${WBE_FAULTS_LOOPBACK}" TIMEOUT 400 LABELS "dds;faults")

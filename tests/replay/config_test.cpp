@@ -413,3 +413,26 @@ TEST(Config, ControllerSectionReadsTheSharedMotorDescription) {
 
 }  // namespace
 }  // namespace wbe::service
+
+namespace wbe::service {
+namespace {
+
+/// dds.security.dir (docs/security.md): relative to the file's directory, absolute kept, and a
+/// typo or an empty value is an error naming the key.
+TEST(Config, DdsSecurityDirResolvesAgainstTheFile) {
+  EXPECT_TRUE(LoadConfigFromString("dds:\n  domain_id: 3\n", "a.yaml", "/etc/wbe")
+                  .dds.security_dir.empty());
+  EXPECT_EQ(LoadConfigFromString("dds:\n  security:\n    dir: pki/serve\n", "a.yaml", "/etc/wbe")
+                .dds.security_dir,
+            std::filesystem::path("/etc/wbe/pki/serve"));
+  EXPECT_EQ(LoadConfigFromString("dds:\n  security:\n    dir: /srv/pki/op\n", "a.yaml", "/etc/wbe")
+                .dds.security_dir,
+            std::filesystem::path("/srv/pki/op"));
+  EXPECT_NE(LoadError("dds:\n  security:\n    directory: x\n").find("dds.security.directory"),
+            std::string::npos);
+  EXPECT_NE(LoadError("dds:\n  security:\n    dir: ''\n").find("dds.security.dir"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace wbe::service
