@@ -24,7 +24,10 @@ if [[ $# -lt 1 || $# -gt 2 ]]; then
 fi
 out="$1"
 days="${2:-365}"
-command -v openssl >/dev/null || { echo "make_pki.sh: openssl not found (apt-get install openssl)" >&2; exit 2; }
+if ! command -v openssl >/dev/null; then
+  echo "make_pki.sh: openssl not found (apt-get install openssl)" >&2
+  exit 2
+fi
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 policy="${here}/security"
 mkdir -p "${out}/ca"
@@ -102,7 +105,8 @@ for id in serve sim viewer operator rig; do
     echo '  <permissions>'
     echo "    <grant name=\"wbe_${id}\">"
     echo "      <subject_name>${subject}</subject_name>"
-    echo "      <validity><not_before>${not_before}</not_before><not_after>${not_after}</not_after></validity>"
+    echo "      <validity><not_before>${not_before}</not_before>"
+    echo "                <not_after>${not_after}</not_after></validity>"
     echo '      <allow_rule>'
     echo '        <domains><id_range><min>0</min><max>230</max></id_range></domains>'
     if [[ ${#publish[@]} -gt 0 ]]; then

@@ -236,7 +236,9 @@ void CheckGrant(const std::string& permissions, const fs::path& file, const std:
   }
 }
 
-std::string FileUri(const fs::path& p) { return "file:" + fs::absolute(p).lexically_normal().string(); }
+std::string FileUri(const fs::path& p) {
+  return "file:" + fs::absolute(p).lexically_normal().string();
+}
 
 }  // namespace
 
@@ -282,14 +284,16 @@ fs::path SecurityPluginDir() {
     candidates.emplace_back(built_in);
   }
   // Debian 12 puts them in a private directory beside libddsc; upstream builds beside libddsc.
-  for (const char* d : {"/usr/lib/x86_64-linux-gnu/libddsc0debian", "/usr/lib/aarch64-linux-gnu/libddsc0debian",
-                        "/usr/lib/x86_64-linux-gnu", "/usr/local/lib", "/usr/lib"}) {
+  for (const char* d :
+       {"/usr/lib/x86_64-linux-gnu/libddsc0debian", "/usr/lib/aarch64-linux-gnu/libddsc0debian",
+        "/usr/lib/x86_64-linux-gnu", "/usr/local/lib", "/usr/lib"}) {
     candidates.emplace_back(d);
   }
   std::string searched;
   for (const fs::path& d : candidates) {
     std::error_code ec;
-    if (fs::exists(d / "libdds_security_auth.so", ec) && fs::exists(d / "libdds_security_ac.so", ec) &&
+    if (fs::exists(d / "libdds_security_auth.so", ec) &&
+        fs::exists(d / "libdds_security_ac.so", ec) &&
         fs::exists(d / "libdds_security_crypto.so", ec)) {
       return d;
     }

@@ -41,7 +41,8 @@ dds_entity_t RawReader(dds_entity_t participant, const dds_topic_descriptor_t* d
   }
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(qos, 1, &xcdr1);
-  const dds_entity_t reader = topic < 0 ? topic : dds_create_reader(participant, topic, qos, nullptr);
+  const dds_entity_t reader =
+      topic < 0 ? topic : dds_create_reader(participant, topic, qos, nullptr);
   dds_delete_qos(qos);
   if (reader < 0) {
     throw std::runtime_error("cannot create a reader on " + name + ": " +
