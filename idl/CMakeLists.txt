@@ -3,6 +3,7 @@
 idlc_generate(TARGET wbe_idl_generated FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/ros2.idl
   ${CMAKE_CURRENT_SOURCE_DIR}/wbe.idl
+  ${CMAKE_CURRENT_SOURCE_DIR}/estimate.idl
   INCLUDES ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(wbe_idl STATIC)
 add_library(wbe::idl ALIAS wbe_idl)

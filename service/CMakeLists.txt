@@ -5,6 +5,7 @@ add_library(wbe_service
   model_loading.cpp
   table.cpp
   config.cpp
+  serve_config.cpp
   signals.cpp
   replay.cpp
   replay_command.cpp
@@ -56,10 +57,12 @@ target_sources(wbe_service PRIVATE
   dds/serve_commands.cpp
   dds/serve_inputs.cpp
   dds/serve_outputs.cpp
+  dds/serve_estimate.cpp
   dds/serve_status.cpp
   plant_link.cpp
   controller_setup.cpp
   serve_command.cpp
+  realtime.cpp
   echo_command.cpp
   sim_dds.cpp
   experiment_dds.cpp)

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "service/serve_config.hpp"
 #include "wbe/resolver/resolver.hpp"
 #include "wbe/core/wire_names.hpp"
 #include "wbe/yaml/motors.hpp"
@@ -200,7 +201,8 @@ void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& pa
              DdsConfig* dds) {
   reader.ForEachKey(
       node, path,
-      {"domain_id", "topic_prefix", "input_prefix", "stale_periods", "status_rate_hz", "qos"},
+      {"domain_id", "topic_prefix", "input_prefix", "stale_periods", "status_rate_hz", "qos",
+       "outputs", "realtime"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "domain_id") {
           // Cyclone DDS accepts domain ids 0..232 (the RTPS port mapping's limit).
@@ -219,6 +221,10 @@ void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& pa
           dds->stale_periods = reader.NumberAtLeast(value, key_path, 0.0, true);
         } else if (key == "status_rate_hz") {
           dds->status_rate_hz = reader.NumberAtLeast(value, key_path, 0.0, true);
+        } else if (key == "outputs") {
+          ReadOutputRates(reader, value, key_path, &dds->output_rates);
+        } else if (key == "realtime") {
+          ReadRealtime(reader, value, key_path, &dds->realtime);
         } else if (key == "qos") {
           reader.ForEachKey(
               value, key_path, {"reliability", "input_reliability", "depth"},

@@ -55,6 +55,23 @@ struct LimbConfig {
 
 enum class DdsReliability { kReliable, kBestEffort };
 
+/// dds.outputs.<topic>.rate_hz: how often one estimate output is written
+/// (docs/serve_performance.md). Topics: estimate, joint_torques, external_torques (every limb's),
+/// contacts (every contact's). Setpoints and setpoints_done are always written every sample.
+struct OutputRate {
+  std::string topic;
+  double rate_hz = 0.0;  ///< > 0: every round(1 / (sample_period rate_hz)) samples; 0: never
+  ConfigLocation where;
+};
+
+/// dds.realtime: what `wbe serve` asks of the operating system (service/realtime.hpp).
+struct RealtimeConfig {
+  bool enabled = false;  ///< ask at all (also `wbe serve --rt`)
+  int priority = 80;     ///< SCHED_FIFO priority, 1..99
+  int cpu = -1;          ///< pin the service's threads to this CPU; -1: no affinity
+  bool lock_memory = true;  ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+};
+
 /// dds: settings the service (issue 5) uses; validated here so a typo fails at load.
 struct DdsConfig {
   int domain_id = 0;                   ///< 0..232
@@ -70,6 +87,8 @@ struct DdsConfig {
   /// Inputs are stale after this many estimator.sample_period without a joint state, > 0.
   double stale_periods = 2.0;
   double status_rate_hz = 10.0;  ///< rate of <topic_prefix>status, > 0
+  std::vector<OutputRate> output_rates;  ///< dds.outputs; a topic not listed: every sample
+  RealtimeConfig realtime;               ///< dds.realtime
 };
 
 /// controller: the regulators of `wbe serve` and the experiments (docs/config.md).

@@ -11,6 +11,7 @@
 #include "service/commands.hpp"
 #include "service/config.hpp"
 #include "service/dds/serve.hpp"
+#include "service/realtime.hpp"
 #include "service/signals.hpp"
 
 namespace wbe::service {
@@ -20,6 +21,9 @@ namespace {
 struct ServeOptions {
   std::string config;
   int domain = -1;
+  bool rt = false;        ///< --rt: dds.realtime.enabled
+  int rt_priority = -1;   ///< --rt-priority: dds.realtime.priority
+  int cpu = -2;           ///< --cpu: dds.realtime.cpu (-2: not given)
 };
 
 void RunServe(const ServeOptions& options) {
@@ -31,6 +35,17 @@ void RunServe(const ServeOptions& options) {
   const core::Model model =
       core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config));
   ValidateAgainstModel(config, model);
+  if (options.rt) {
+    config.dds.realtime.enabled = true;
+  }
+  if (options.rt_priority > 0) {
+    config.dds.realtime.priority = options.rt_priority;
+  }
+  if (options.cpu >= -1) {
+    config.dds.realtime.cpu = options.cpu;
+  }
+  // Before the participant: Cyclone's threads inherit the policy and the affinity.
+  (void)ApplyRealtime(config.dds.realtime, stderr);
   dds::Service service(config, model, stderr);
   std::fprintf(stderr, "wbe serve: %s on DDS domain %d: inputs %s, %s, %s..., outputs under %s\n",
                model.robot_name().c_str(), config.dds.domain_id,
@@ -62,6 +77,14 @@ void AddServeCommand(CLI::App& app) {
                   "YAML configuration (default: config/icub.yaml, else the embedded copy)");
   cmd->add_option("--domain", options->domain, "DDS domain id (overrides dds.domain_id)")
       ->check(CLI::Range(0, 232));
+  cmd->add_flag("--rt", options->rt,
+                "Ask for SCHED_FIFO, mlockall and the CPU affinity of dds.realtime; a refusal is "
+                "said once and the service runs on");
+  cmd->add_option("--rt-priority", options->rt_priority,
+                  "SCHED_FIFO priority (overrides dds.realtime.priority)")
+      ->check(CLI::Range(1, 99));
+  cmd->add_option("--cpu", options->cpu, "CPU to pin to, -1: none (overrides dds.realtime.cpu)")
+      ->check(CLI::Range(-1, 1023));
   cmd->callback([options] { RunServe(*options); });
 }
 

@@ -52,6 +52,7 @@ Topics::Topics(const DdsConfig& dds, std::vector<std::string> sensor_names)
   command = prefix + "command";
   command_reply = prefix + "command_reply";
   setpoints_done = prefix + "setpoints_done";
+  estimate = prefix + "estimate";
 }
 
 QosSpec InputQos(const DdsConfig& dds) {
@@ -224,8 +225,8 @@ struct Service::Impl {
     }
     counters.estimates_valid = cycle.valid();
     // Setpoints first: the latency that matters to a torque loop is sensor -> setpoint. Then the
-    // estimates, then setpoints_done, which tells a lock-step plant that every output of this
-    // sample is out.
+    // consolidated estimate, the other estimates, then setpoints_done, which tells a lock-step
+    // plant that every output of this sample is out.
     Control(!cycle.valid());
     outputs.PublishSetpoints(control, &log);
     if (result != core::Status::kOk) {
@@ -235,6 +236,7 @@ struct Service::Impl {
                static_cast<int>(why.size()), why.data());
     } else {
       ++counters.estimates;
+      outputs.PublishConsolidated(stamp, cycle.valid(), cycle.assembled().imu_fresh, out, &log);
       commands.AfterSample(&log);
       outputs.PublishEstimate(stamp, out, &log);
     }

@@ -45,6 +45,7 @@ struct Topics {
   std::string imu_acceleration;     ///< optional: geometry_msgs/AccelStamped
   std::vector<std::string> ft;  ///< per model.sensors()
   std::string joint_torques, status, command, command_reply, setpoints_done;
+  std::string estimate;  ///< the consolidated wbe/msg/Estimate (service/dds/serve_estimate.hpp)
   explicit Topics(const DdsConfig& dds, const core::Model& model);
   Topics(const DdsConfig& dds, std::vector<std::string> sensor_names);
   [[nodiscard]] std::string ExternalTorques(const std::string& limb) const {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "service/dds/serve.hpp"
+#include "service/serve_config.hpp"
 
 namespace wbe::service::dds {
 
@@ -12,8 +13,18 @@ ServeOutputs::ServeOutputs(const Participant& participant, const Topics& topics,
       topics_(topics),
       model_(model),
       qos_(OutputQos(config.dds)),
-      torque_writer_(participant, topics.joint_torques, qos_),
+      estimate_every_(OutputEvery(config.dds, "estimate", config.estimator.sample_period)),
+      torques_every_(OutputEvery(config.dds, "joint_torques", config.estimator.sample_period)),
+      limbs_every_(OutputEvery(config.dds, "external_torques", config.estimator.sample_period)),
+      contacts_every_(OutputEvery(config.dds, "contacts", config.estimator.sample_period)),
+      estimate_builder_(std::make_unique<EstimateBuilder>(model)),
       done_writer_(participant, topics.setpoints_done, qos_) {
+  if (estimate_every_ > 0) {
+    estimate_writer_ = Writer<msg::Estimate>(participant, topics.estimate, qos_);
+  }
+  if (torques_every_ > 0) {
+    torque_writer_ = Writer<msg::JointState>(participant, topics.joint_torques, qos_);
+  }
   std::vector<std::string> all_names;
   for (const core::Joint& j : model.joints()) {
     all_names.push_back(j.name);
@@ -33,7 +44,10 @@ ServeOutputs::ServeOutputs(const Participant& participant, const Topics& topics,
     limb_builders_.push_back(std::make_unique<JointStateBuilder>(limb.joints, false, false, true));
     setpoint_builders_.push_back(
         std::make_unique<Float64ArrayBuilder>(limb.name, static_cast<int>(limb.joints.size())));
-    limb_writers_.emplace_back(participant, topics.ExternalTorques(limb.name), qos_);
+    limb_writers_.push_back(limbs_every_ > 0 ? Writer<msg::JointState>(
+                                                   participant, topics.ExternalTorques(limb.name),
+                                                   qos_)
+                                             : Writer<msg::JointState>());
     setpoint_writers_.emplace_back(participant, topics.Setpoints(limb.name), qos_);
   }
 }
@@ -43,15 +57,30 @@ void ServeOutputs::SetContacts(std::span<const core::Contact> contacts) {
   contact_names_.clear();
   for (const core::Contact& contact : contacts) {
     const std::string& frame = model_.frames()[contact.frame].name;
-    contacts_.push_back(
-        std::make_unique<ContactOut>(participant_, topics_.Contact(frame), qos_, frame));
+    if (contacts_every_ > 0) {
+      contacts_.push_back(
+          std::make_unique<ContactOut>(participant_, topics_.Contact(frame), qos_, frame));
+    }
     contact_names_.push_back(frame);
+  }
+  estimate_builder_->SetContacts(contact_names_);
+}
+
+void ServeOutputs::PublishConsolidated(StampParts stamp, bool valid, bool imu_fresh,
+                                       const core::EstimatorOutput& out, ServeLog* log) {
+  ++sample_;
+  if (!Due(estimate_every_)) {
+    return;
+  }
+  estimate_builder_->Set(stamp, valid, imu_fresh, sample_, out);
+  if (estimate_writer_.Write(estimate_builder_->message()) < 0) {
+    log->Line(LogKey::kPublish, "cannot publish on %s", estimate_writer_.topic_name().c_str());
   }
 }
 
 void ServeOutputs::PublishEstimate(StampParts stamp, const core::EstimatorOutput& out,
                                    ServeLog* log) {
-  for (std::size_t l = 0; l < limb_builders_.size(); ++l) {
+  for (std::size_t l = 0; Due(limbs_every_) && l < limb_builders_.size(); ++l) {
     JointStateBuilder& b = *limb_builders_[l];
     std::span<double> effort = b.effort();
     for (std::size_t i = 0; i < effort.size(); ++i) {
@@ -62,13 +91,16 @@ void ServeOutputs::PublishEstimate(StampParts stamp, const core::EstimatorOutput
       log->Line(LogKey::kPublish, "cannot publish on %s", limb_writers_[l].topic_name().c_str());
     }
   }
-  std::span<double> torque = torque_builder_->effort();
-  for (std::size_t j = 0; j < torque.size(); ++j) {
-    torque[j] = out.joint_torques[static_cast<Eigen::Index>(j)];
+  if (Due(torques_every_)) {
+    std::span<double> torque = torque_builder_->effort();
+    for (std::size_t j = 0; j < torque.size(); ++j) {
+      torque[j] = out.joint_torques[static_cast<Eigen::Index>(j)];
+    }
+    torque_builder_->SetStamp(stamp);
+    (void)torque_writer_.Write(torque_builder_->message());
   }
-  torque_builder_->SetStamp(stamp);
-  (void)torque_writer_.Write(torque_builder_->message());
-  const std::size_t ncontacts = std::min(contacts_.size(), out.contact_wrenches.size());
+  const std::size_t ncontacts =
+      Due(contacts_every_) ? std::min(contacts_.size(), out.contact_wrenches.size()) : 0;
   for (std::size_t k = 0; k < ncontacts; ++k) {
     contacts_[k]->builder.Set(stamp, out.contact_wrenches[k]);
     (void)contacts_[k]->writer.Write(contacts_[k]->builder.message());

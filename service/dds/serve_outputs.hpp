@@ -1,10 +1,13 @@
 #pragma once
 /// `wbe serve`'s outputs: per-limb tau_e, every joint's torque, one WrenchStamped per active
-/// contact, per-limb setpoints and the setpoints_done stamp, each message built in buffers
-/// sized at setup (docs/dds.md, "Topics").
+/// contact, the consolidated estimate, per-limb setpoints and the setpoints_done stamp, each
+/// message built in buffers sized at setup (docs/dds.md, "Topics"). The estimate topics are
+/// written at their dds.outputs rates (docs/serve_performance.md): every `every` samples, never
+/// for 0 (then no writer is created).
 ///
 /// Setup: the constructor and SetContacts (throw DdsError). Cycle: Publish*.
 
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -13,6 +16,7 @@
 #include "service/config.hpp"
 #include "service/dds/dds.hpp"
 #include "service/dds/messages.hpp"
+#include "service/dds/serve_estimate.hpp"
 #include "service/dds/serve_log.hpp"
 #include "service/dds/types.hpp"
 #include "wbe/core/control_cycle.hpp"
@@ -31,6 +35,11 @@ class ServeOutputs {
   void SetContacts(std::span<const core::Contact> contacts);
   [[nodiscard]] const std::vector<std::string>& contact_names() const { return contact_names_; }
 
+  /// Cycle: the consolidated <prefix>estimate of `out` (first after the setpoints); `valid`:
+  /// the cycle's estimate is usable, `imu_fresh`: its IMU sample was. Counts the sample for
+  /// the rates of every estimate topic, so call it once per estimated sample.
+  void PublishConsolidated(StampParts stamp, bool valid, bool imu_fresh,
+                           const core::EstimatorOutput& out, ServeLog* log);
   /// Cycle: per-limb tau_e, all joint torques and the contact wrenches of `out`, stamped.
   void PublishEstimate(StampParts stamp, const core::EstimatorOutput& out, ServeLog* log);
   /// Cycle: every limb's joint-space setpoints from `control` (zeros for a limb without a
@@ -54,10 +63,20 @@ class ServeOutputs {
         : writer(p, topic, qos), builder(frame) {}
   };
 
+  /// Cycle: whether a topic written every `every` samples is due at the current sample.
+  [[nodiscard]] bool Due(int every) const {
+    return every > 0 && (sample_ - 1) % static_cast<std::uint64_t>(every) == 0;
+  }
+
   const Participant& participant_;
   const Topics& topics_;
   const core::Model& model_;
   QosSpec qos_;
+  // Every how many samples each estimate topic is written (0: never); dds.outputs.
+  int estimate_every_ = 1, torques_every_ = 1, limbs_every_ = 1, contacts_every_ = 1;
+  std::uint64_t sample_ = 0;  ///< estimated samples so far
+  Writer<msg::Estimate> estimate_writer_;
+  std::unique_ptr<EstimateBuilder> estimate_builder_;
   Writer<msg::JointState> torque_writer_;
   std::unique_ptr<JointStateBuilder> torque_builder_;
   std::vector<Writer<msg::JointState>> limb_writers_;

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -47,6 +48,9 @@ class ServiceFixture : public ::testing::Test {
     const DefaultRobot& robot = TheDefaultRobot();
     config_ = robot.config;
     config_.dds.domain_id = domain;
+    if (configure_) {
+      configure_(&config_);
+    }
     log_ = std::tmpfile();
     ASSERT_NE(log_, nullptr);
     service_ = std::make_unique<Service>(config_, robot.model, log_, [this] { return now_; });
@@ -170,6 +174,7 @@ class ServiceFixture : public ::testing::Test {
   }
 
   Config config_;
+  std::function<void(Config*)> configure_;  ///< when set: edits the configuration at start
   std::FILE* log_ = nullptr;
   Time now_ = Time() + std::chrono::hours(1);
   std::unique_ptr<Service> service_;
