@@ -8,6 +8,8 @@
 #   2. The official iCub robot models, icub-models==3.2.0 from PyPI, into the project-local
 #      prefix .deps/icub-models (pip --target: the system Python is not touched).
 #   3. The Python DDS client package, cyclonedds==11.0.1 from PyPI, into .deps/python.
+#   4. The independent MCAP/rosbag2 readers and writers for the tests (mcap, mcap-ros2-support,
+#      rosbags and what they need, pinned) from PyPI, into .deps/python-mcap.
 #
 # Environment: WBE_SKIP_APT=1 skips step 1; PYTHON selects the interpreter for step 2.
 # See docs/setup.md.
@@ -169,7 +171,43 @@ install_cyclonedds_py() {
   log "cyclonedds ${CYCLONEDDS_PY_VERSION} (Python): installed in ${PYDDS_DIR}"
 }
 
+# --- 4. MCAP and rosbag2 readers/writers for the tests (tests/mcap) from PyPI -----------------
+# Pinned, with their dependencies pinned too, into their own prefix .deps/python-mcap (so that
+# replacing it never touches the DDS client's .deps/python); wheels only.
+readonly PYMCAP_DIR="${DEPS_DIR}/python-mcap"
+readonly PYMCAP_SPECS=(
+  mcap==1.6.0 mcap-ros2-support==0.6.0 rosbags==0.11.9
+  lz4==4.4.5 zstandard==0.26.0 backports-zstd==1.9.0 numpy==2.4.6 ruamel.yaml==0.19.1
+  apsw==3.55.0.0 typing-extensions==4.16.0
+)
+
+pymcap_present() {
+  [[ -d "${PYMCAP_DIR}/mcap-1.6.0.dist-info" && -d "${PYMCAP_DIR}/rosbags-0.11.9.dist-info" &&
+    -d "${PYMCAP_DIR}/mcap_ros2_support-0.6.0.dist-info" ]]
+}
+
+check_pymcap_scratch() {
+  PYTHONPATH="$1" "${PYTHON:-python3}" -c \
+    "import mcap.reader, mcap_ros2.decoder, mcap_ros2.writer, rosbags.rosbag2, rosbags.typesys" ||
+    die "mcap/rosbags installed into $1 but do not import"
+}
+
+install_pymcap() {
+  if pymcap_present; then
+    log "mcap, mcap-ros2-support, rosbags (Python): present in ${PYMCAP_DIR}"
+    return
+  fi
+  log "mcap, mcap-ros2-support, rosbags (Python): installing into ${PYMCAP_DIR}"
+  # The first spec is pip_install_into's; the rest follow as arguments. --no-deps holds: every
+  # dependency is in the list.
+  pip_install_into "${PYMCAP_DIR}" "${PYMCAP_SPECS[0]}" check_pymcap_scratch --only-binary=:all: \
+    "${PYMCAP_SPECS[@]:1}"
+  pymcap_present || die "mcap/rosbags: not found in ${PYMCAP_DIR} after install"
+  log "mcap, mcap-ros2-support, rosbags (Python): installed in ${PYMCAP_DIR}"
+}
+
 install_apt_packages
 install_icub_models
 install_cyclonedds_py
+install_pymcap
 log "done"
