@@ -69,3 +69,18 @@ target_link_libraries(wbe_service PUBLIC wbe::idl)
 # when the working directory does not hold them.
 set_source_files_properties(experiment.cpp PROPERTIES
   COMPILE_DEFINITIONS WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# MCAP record and replay (docs/recording.md): the container (Debian's zstd, lz4 and zlib for
+# compression and CRCs) and the ROS 2 messages' CDR and schemas.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(WBE_ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(WBE_LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(ZLIB REQUIRED)
+target_sources(wbe_service PRIVATE
+  mcap/mcap_writer.cpp
+  mcap/mcap_reader.cpp
+  mcap/ros2_messages.cpp
+  mcap/recorder.cpp
+  record_command.cpp
+  replay_mcap.cpp)
+target_link_libraries(wbe_service PRIVATE PkgConfig::WBE_ZSTD PkgConfig::WBE_LZ4 ZLIB::ZLIB)

@@ -36,6 +36,8 @@ void AddServeCommand(CLI::App& app);
 /// `wbe echo TOPIC`: prints a wbe topic in readable form (echo_command.cpp, docs/dds.md).
 void AddEchoCommand(CLI::App& app);
 
+/// `wbe record`: wbe's DDS topics into an MCAP file (record_command.cpp, docs/recording.md).
+void AddRecordCommand(CLI::App& app);
 // Registration point: declare further subcommands here, one per file, and call them from
 // service/main.cpp.
 

@@ -27,6 +27,7 @@ int Run(int argc, char** argv) {
   wbe::service::AddServeCommand(app);
   wbe::service::AddEchoCommand(app);
   wbe::service::AddExperimentCommand(app);
+  wbe::service::AddRecordCommand(app);
   // Registration point: one Add<Name>Command per subcommand, each in its own file and declared
   // in commands.hpp. Still to come: serve, echo, experiment.
 

@@ -18,6 +18,8 @@
 #include "service/config.hpp"
 #include "service/replay_input.hpp"
 #include "service/replay_output.hpp"
+#include "service/replay_setup.hpp"
+#include "service/replay_mcap.hpp"
 #include "wbe/core/cycle.hpp"
 #include "service/signals.hpp"
 #include "wbe/core/estimator.hpp"
@@ -104,17 +106,9 @@ void ApplyFlags(const ReplayOptions& options, Config* config) {
   }
 }
 
-/// Everything one run needs, built at setup.
-struct ReplaySetup {
-  Config config;
-  std::unique_ptr<core::Model> model;
-  core::EstimatorOptions estimator_options;
-  bool sequential = false;
-  std::string sequential_reason;
-  std::vector<std::string> notes;  ///< printed once on stderr
-};
+}  // namespace
 
-ReplaySetup Setup(const ReplayOptions& options) {
+ReplaySetup SetupReplay(const ReplayOptions& options) {
   ReplaySetup setup;
   if (!options.config.empty()) {
     setup.config = LoadConfig(options.config);
@@ -199,6 +193,8 @@ ReplaySetup Setup(const ReplayOptions& options) {
   }
   return setup;
 }
+
+namespace {
 
 /// One input line's buffers; reused from chunk to chunk.
 struct Slot {
@@ -540,7 +536,7 @@ std::string HealthMessage(const core::Model& model, const ReplaySample& sample,
 
 ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
                         const std::string& input_name, std::ostream& out, std::ostream& err) {
-  ReplaySetup setup = Setup(options);
+  ReplaySetup setup = SetupReplay(options);
   const core::Model& model = *setup.model;
   for (const std::string& note : setup.notes) {
     err << "wbe replay: note: " << note << '\n';
@@ -717,6 +713,9 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
 }
 
 int RunReplayCommand(const ReplayOptions& options, std::ostream& err) {
+  if (IsMcapInput(options.input)) {  // a ROS 2 bag: service/replay_mcap.hpp
+    return RunMcapReplayCommand(options, err);
+  }
   try {
     std::ifstream input_file;
     std::istream* in = &std::cin;

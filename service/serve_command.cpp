@@ -11,6 +11,7 @@
 #include "service/commands.hpp"
 #include "service/config.hpp"
 #include "service/dds/serve.hpp"
+#include "service/mcap/recorder.hpp"
 #include "service/signals.hpp"
 
 namespace wbe::service {
@@ -20,6 +21,7 @@ namespace {
 struct ServeOptions {
   std::string config;
   int domain = -1;
+  std::string record;  ///< --record: an MCAP of every wbe topic, from inside the service
 };
 
 void RunServe(const ServeOptions& options) {
@@ -36,8 +38,24 @@ void RunServe(const ServeOptions& options) {
                model.robot_name().c_str(), config.dds.domain_id,
                service.topics().joint_states.c_str(), service.topics().imu.c_str(),
                (config.dds.input_prefix + "ft/").c_str(), config.dds.topic_prefix.c_str());
+  // --record: a recorder on its own participant and thread (docs/recording.md).
+  std::unique_ptr<dds::Participant> record_participant;
+  std::unique_ptr<mcap::Recorder> recorder;
+  if (!options.record.empty()) {
+    record_participant = std::make_unique<dds::Participant>(config.dds.domain_id);
+    recorder = std::make_unique<mcap::Recorder>(*record_participant,
+                                                mcap::WbeTopics(config, model), options.record);
+    std::fprintf(stderr, "wbe serve: recording every wbe topic into %s\n", options.record.c_str());
+  }
   std::fflush(stderr);
   service.Run(StopFlag());
+  if (recorder) {
+    const mcap::RecordCounts r = recorder->Stop();
+    std::fprintf(stderr, "wbe serve: recorded %llu messages into %s (%llu bytes, %llu lost)\n",
+                 static_cast<unsigned long long>(r.messages), options.record.c_str(),
+                 static_cast<unsigned long long>(r.file_bytes),
+                 static_cast<unsigned long long>(r.lost));
+  }
   const dds::ServiceCounters& c = service.counters();
   std::uint64_t dropped = 0;
   for (const std::uint64_t d : c.dropped) {
@@ -62,6 +80,8 @@ void AddServeCommand(CLI::App& app) {
                   "YAML configuration (default: config/icub.yaml, else the embedded copy)");
   cmd->add_option("--domain", options->domain, "DDS domain id (overrides dds.domain_id)")
       ->check(CLI::Range(0, 232));
+  cmd->add_option("--record", options->record,
+                  "Also record every wbe topic into this MCAP file (docs/recording.md)");
   cmd->callback([options] { RunServe(*options); });
 }
 
