@@ -68,7 +68,8 @@ def decode_mcap(path):
         n = 0
         for schema, channel, message, decoded in reader.iter_decoded_messages():
             n += 1
-            check(message.data[:4] == b"\x00\x01\x00\x00", f"{channel.topic}: XCDR1 LE header")
+            # XCDR1 little-endian; the options bytes may carry the end padding (as received).
+            check(message.data[:2] == b"\x00\x01", f"{channel.topic}: XCDR1 LE header")
             check(schema.encoding == "ros2msg" and channel.message_encoding == "cdr",
                   f"{channel.topic}: encodings")
             check("offered_qos_profiles" in channel.metadata, f"{channel.topic}: qos")
@@ -111,8 +112,8 @@ def main():
     print("".join(record.err).strip())
     print("".join(serve.err).strip().splitlines()[-1])
     check(record.p.returncode == 0, "wbe record exits 0: " + "".join(record.err)[-1500:])
-    arm_seen = [json.loads(x) for x in echo_arm.out if x.strip()]
-    hand_seen = [json.loads(x) for x in echo_hand.out if x.strip()]
+    arm_seen = [json.loads(x)["data"] for x in echo_arm.out if x.strip()]
+    hand_seen = [json.loads(x)["data"] for x in echo_hand.out if x.strip()]
     check(len(arm_seen) == steps, f"wbe echo saw {len(arm_seen)} left-arm samples of {steps}")
 
     for path in (rec, served):
