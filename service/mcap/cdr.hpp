@@ -20,8 +20,8 @@ class CdrWriter {
  public:
   /// Clears `out` and writes the encapsulation header.
   explicit CdrWriter(std::vector<std::uint8_t>* out) : out_(out) {
-    out_->clear();
-    out_->insert(out_->end(), kCdrLittleEndian, kCdrLittleEndian + 4);
+    out_->resize(4);  // (resize + stores: GCC 12 warns falsely on a range insert here)
+    std::memcpy(out_->data(), kCdrLittleEndian, 4);
   }
   void I32(std::int32_t v) { Put(v); }
   void U32(std::uint32_t v) { Put(v); }
