@@ -12,6 +12,7 @@
 #include "service/config.hpp"
 #include "service/dds/serve.hpp"
 #include "service/realtime.hpp"
+#include "service/mcap/recorder.hpp"
 #include "service/signals.hpp"
 
 namespace wbe::service {
@@ -25,6 +26,7 @@ struct ServeOptions {
   bool rt = false;        ///< --rt: dds.realtime.enabled
   int rt_priority = -1;   ///< --rt-priority: dds.realtime.priority
   int cpu = -2;           ///< --cpu: dds.realtime.cpu (-2: not given)
+  std::string record;  ///< --record: an MCAP of every wbe topic, from inside the service
 };
 
 void RunServe(const ServeOptions& options) {
@@ -56,8 +58,25 @@ void RunServe(const ServeOptions& options) {
                config.dds.security_dir.empty() ? "" : " (secured)",
                service.topics().joint_states.c_str(), service.topics().imu.c_str(),
                (config.dds.input_prefix + "ft/").c_str(), config.dds.topic_prefix.c_str());
+  // --record: a recorder on its own participant and thread (docs/recording.md).
+  std::unique_ptr<dds::Participant> record_participant;
+  std::unique_ptr<mcap::Recorder> recorder;
+  if (!options.record.empty()) {
+    record_participant =
+        std::make_unique<dds::Participant>(config.dds.domain_id, config.dds.security_dir);
+    recorder = std::make_unique<mcap::Recorder>(*record_participant,
+                                                mcap::WbeTopics(config, model), options.record);
+    std::fprintf(stderr, "wbe serve: recording every wbe topic into %s\n", options.record.c_str());
+  }
   std::fflush(stderr);
   service.Run(StopFlag());
+  if (recorder) {
+    const mcap::RecordCounts r = recorder->Stop();
+    std::fprintf(stderr, "wbe serve: recorded %llu messages into %s (%llu bytes, %llu lost)\n",
+                 static_cast<unsigned long long>(r.messages), options.record.c_str(),
+                 static_cast<unsigned long long>(r.file_bytes),
+                 static_cast<unsigned long long>(r.lost));
+  }
   const dds::ServiceCounters& c = service.counters();
   std::uint64_t dropped = 0;
   for (const std::uint64_t d : c.dropped) {
@@ -93,6 +112,8 @@ void AddServeCommand(CLI::App& app) {
       ->check(CLI::Range(1, 99));
   cmd->add_option("--cpu", options->cpu, "CPU to pin to, -1: none (overrides dds.realtime.cpu)")
       ->check(CLI::Range(-1, 1023));
+  cmd->add_option("--record", options->record,
+                  "Also record every wbe topic into this MCAP file (docs/recording.md)");
   cmd->callback([options] { RunServe(*options); });
 }
 
