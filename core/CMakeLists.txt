@@ -13,6 +13,7 @@ add_library(wbe_core
   src/cycle.cpp
   src/control.cpp
   src/control_cycle.cpp
+  src/setpoint_guard.cpp
   src/actuation.cpp
   src/control_setup.cpp
   src/wire_names.cpp)

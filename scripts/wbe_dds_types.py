@@ -125,6 +125,10 @@ class EstimatorStatus(IdlStruct, typename="wbe::msg::dds_::EstimatorStatus_"):
     inputs: sequence[InputStatus]
     limbs: sequence[LimbStatus]
     contact_frames: sequence[str]
+    setpoints: str
+    late_samples: uint64
+    holds: uint64
+    ramps: uint64
 
 
 @final

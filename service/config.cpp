@@ -254,7 +254,7 @@ void ReadController(const Reader& reader, const YAML::Node& node, const std::str
   reader.ForEachKey(
       node, path,
       {"motors", "lowpass_hz", "impedance_rate", "torque_reference_stiffness",
-       "min_reference_stiffness", "max_stiffness", "max_torque"},
+       "min_reference_stiffness", "max_stiffness", "max_torque", "late_samples"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "motors") {
           const std::filesystem::path file = reader.String(value, key_path);
@@ -288,6 +288,20 @@ void ReadController(const Reader& reader, const YAML::Node& node, const std::str
           g.max_stiffness = reader.Positive(value, key_path, true);
         } else if (key == "max_torque") {
           g.max_torque = reader.Positive(value, key_path, true);
+        } else if (key == "late_samples") {
+          core::SetpointGuardOptions& late = controller->late_samples;
+          reader.ForEachKey(
+              value, key_path, {"grace_periods", "ramp_time", "resume_samples"},
+              [&](const std::string& late_key, const YAML::Node& late_value,
+                  const std::string& late_path) {
+                if (late_key == "grace_periods") {
+                  late.grace_periods = reader.NumberAtLeast(late_value, late_path, 0.0, false);
+                } else if (late_key == "ramp_time") {
+                  late.ramp_time = reader.NumberAtLeast(late_value, late_path, 0.0, false);
+                } else if (late_key == "resume_samples") {
+                  late.resume_samples = reader.Integer(late_value, late_path, 1, 1000000);
+                }
+              });
         }
       });
 }

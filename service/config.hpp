@@ -20,6 +20,7 @@
 #include "wbe/core/control_setup.hpp"
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/model.hpp"
+#include "wbe/core/setpoint_guard.hpp"
 #include "wbe/yaml/config_error.hpp"
 
 namespace wbe::service {
@@ -81,6 +82,8 @@ struct ControllerConfig {
   /// The description loaded from motors_file (std::nullopt when not given).
   std::optional<core::ActuationSpec> motors;
   core::ControllerGains gains;  ///< lowpass_hz, impedance_rate, reference stiffnesses, limits
+  /// controller.late_samples: hold, ramp, zero (period: set from estimator.sample_period).
+  core::SetpointGuardOptions late_samples;
 };
 
 struct Config {

@@ -125,6 +125,10 @@ ordered_json ToJson(const msg::EstimatorStatus& m) {
   }
   j["limbs"] = limbs;
   j["contact_frames"] = Strings(m.contact_frames);
+  j["setpoints"] = m.setpoints != nullptr ? m.setpoints : "";
+  j["late_samples"] = m.late_samples;
+  j["holds"] = m.holds;
+  j["ramps"] = m.ramps;
   return j;
 }
 

@@ -30,10 +30,14 @@ ControlCycle::ControlCycle(const Model& model, std::vector<LimbSpec> limbs,
   motor_to_joint_.resize(n);
   u_motor_.resize(n);
   u_joint_.resize(n);
+  kept_motor_.resize(n);
+  kept_joint_.resize(n);
   for (std::size_t l = 0; l < n; ++l) {
     const auto size = static_cast<Eigen::Index>(limbs_[l].joints.size());
     u_joint_[l] = VecX::Zero(size);
     u_motor_[l] = VecX::Zero(size);
+    kept_joint_[l] = VecX::Zero(size);
+    kept_motor_[l] = VecX::Zero(size);
     if (!factory_) {
       unavailable_[l] =
           no_factory_reason.empty() ? "no controller configuration" : no_factory_reason;
@@ -68,6 +72,10 @@ CommandReply ControlCycle::SetOff(std::size_t l) {
     (void)ctl_[l]->SetOff();
   }
   mode_[l] = ControlMode::kOff;
+  u_joint_[l].setZero();
+  u_motor_[l].setZero();
+  kept_joint_[l].setZero();
+  kept_motor_[l].setZero();
   return {};
 }
 
@@ -155,6 +163,47 @@ ControlCycle::Fault ControlCycle::Compute(const Eigen::Ref<const VecX>& q,
     u_joint_[l].noalias() = motor_to_joint_[l] * u_motor_[l];
   }
   return fault;
+}
+
+void ControlCycle::SetGuard(const SetpointGuardOptions& options) {
+  guard_ = SetpointGuard(options);
+}
+
+ControlCycle::Fault ControlCycle::Sample(double now, bool valid, const Eigen::Ref<const VecX>& q,
+                                         const Eigen::Ref<const VecX>& tau_ext,
+                                         const Vec3& gravity_base) {
+  guard_.Sample(now, valid);
+  if (guard_.state() != SetpointState::kControl) {
+    ApplyGuard();
+    return {};
+  }
+  const Fault fault = Compute(q, tau_ext, gravity_base, false);
+  for (std::size_t l = 0; l < limbs_.size(); ++l) {
+    kept_joint_[l] = u_joint_[l];
+    kept_motor_[l] = u_motor_[l];
+  }
+  return fault;
+}
+
+bool ControlCycle::Tick(double now) {
+  if (!guard_.Tick(now)) {
+    return false;
+  }
+  ApplyGuard();
+  return true;
+}
+
+void ControlCycle::ApplyGuard() {
+  const double scale = guard_.scale();
+  for (std::size_t l = 0; l < limbs_.size(); ++l) {
+    if (active(l) && scale > 0.0) {
+      u_joint_[l] = scale * kept_joint_[l];
+      u_motor_[l] = scale * kept_motor_[l];
+    } else {
+      u_joint_[l].setZero();
+      u_motor_[l].setZero();
+    }
+  }
 }
 
 }  // namespace wbe::core

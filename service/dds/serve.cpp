@@ -138,6 +138,9 @@ struct Service::Impl {
                                        }},
                  &waitset) {
     ContactsChanged();
+    core::SetpointGuardOptions late = c.controller.late_samples;
+    late.period = c.estimator.sample_period;
+    control.SetGuard(late);
     if (!controllers.unavailable.empty()) {
       log.Note("%s: every limb has mode 'off' only", controllers.unavailable.c_str());
     } else {
@@ -157,14 +160,16 @@ struct Service::Impl {
     status.SetContacts(outputs.contact_names());
   }
 
-  /// Cycle: the setpoints for the current modes from the latest estimate; `zero` (stale inputs
-  /// or an invalid estimate) commands zero voltage whatever the mode.
-  void Control(bool zero) {
+  /// Cycle: the setpoints for the current modes from the latest estimate when it is usable;
+  /// otherwise, and when samples come late, the last ones held, ramped, then zero
+  /// (core::SetpointGuard).
+  void Control(SteadyTime arrival, bool valid) {
     const core::EstimatorOutput& out = cycle.output();
     // g(q) for the gravity the IMU measures (minus the base's proper acceleration, base
     // coordinates): the static load follows a tilted or accelerating base.
-    const core::ControlCycle::Fault fault = control.Compute(
-        cycle.input().q, out.external_joint_torques, -out.base.proper_acceleration, zero);
+    const core::ControlCycle::Fault fault =
+        control.Sample(Seconds(arrival.time_since_epoch()), valid, cycle.input().q,
+                       out.external_joint_torques, -out.base.proper_acceleration);
     if (fault.status == core::Status::kOk) {
       return;
     }
@@ -226,7 +231,7 @@ struct Service::Impl {
     // Setpoints first: the latency that matters to a torque loop is sensor -> setpoint. Then the
     // estimates, then setpoints_done, which tells a lock-step plant that every output of this
     // sample is out.
-    Control(!cycle.valid());
+    Control(arrival, cycle.valid());
     outputs.PublishSetpoints(control, &log);
     if (result != core::Status::kOk) {
       ++counters.estimator_errors;
@@ -242,7 +247,8 @@ struct Service::Impl {
     status.AddCycleTime(Seconds(std::chrono::steady_clock::now() - start));
   }
 
-  /// Cycle: zero setpoints once the joint states are late by more than stale_periods.
+  /// Cycle: estimates invalid once the joint states are late by more than stale_periods (the
+  /// setpoints follow the hold-ramp-zero rule: GuardSetpoints).
   void CheckStale(SteadyTime now) {
     if (!joint_received || counters.inputs_stale) {
       return;
@@ -251,18 +257,31 @@ struct Service::Impl {
       counters.inputs_stale = true;
       counters.estimates_valid = false;
       ++counters.stale_events;
-      PublishZeroSetpoints();
       log.Line(LogKey::kStale,
-               "no joint state for %.1f ms (over %.3g periods): estimates invalid, setpoints zero",
-               1e3 * Seconds(now - last_joint_arrival), config.dds.stale_periods);
+               "no joint state for %.1f ms (over %.3g periods): estimates invalid, setpoints %s",
+               1e3 * Seconds(now - last_joint_arrival), config.dds.stale_periods,
+               std::string(core::ToString(control.guard().state())).c_str());
     }
   }
 
-  void PublishZeroSetpoints() {
-    Control(true);
-    outputs.PublishSetpoints(control, &log);
-    outputs.PublishDone(joint_stamp);
-    ++counters.zero_setpoints_published;
+  /// Cycle: no joint state: the setpoints held, ramped or zero; published when they changed
+  /// or `force`.
+  void GuardSetpoints(SteadyTime now, bool force) {
+    if (!joint_received) {
+      return;
+    }
+    const bool changed = control.Tick(Seconds(now.time_since_epoch()));
+    if (changed || force) {
+      outputs.PublishSetpoints(control, &log);
+      outputs.PublishDone(joint_stamp);
+      if (control.guard().state() == core::SetpointState::kZero) {
+        ++counters.zero_setpoints_published;
+      }
+    }
+    if (changed && control.guard().state() == core::SetpointState::kZero) {
+      log.Line(LogKey::kStale, "no fresh joint state for %.1f ms: setpoints zero",
+               1e3 * Seconds(now - last_joint_arrival));
+    }
   }
 
   void PublishStatus() {
@@ -283,11 +302,12 @@ struct Service::Impl {
     }
     commands.Poll(&log);
     const SteadyTime now = log.now();
+    GuardSetpoints(now, false);
     CheckStale(now);
     if (now >= next_status) {
       PublishStatus();
-      if (counters.inputs_stale && joint_received) {
-        PublishZeroSetpoints();  // keep commanding zero while stale
+      if (counters.inputs_stale) {
+        GuardSetpoints(now, true);  // keep commanding them while stale
       }
       next_status += status_period;
       if (next_status < now) {

@@ -87,6 +87,12 @@ void ServeStatus::Publish(const ServiceCounters& c, const Latest& latest,
   status_.cycle_time_mean =
       cycle_count_ > 0 ? cycle_sum_ / static_cast<double>(cycle_count_) : 0.0;
   status_.cycle_time_max = cycle_max_;
+  const core::SetpointGuard& guard = control.guard();
+  // Static storage (core's string literals), never written through: the C type wants char*.
+  status_.setpoints = const_cast<char*>(core::ToString(guard.state()).data());
+  status_.late_samples = guard.counts().late_samples;
+  status_.holds = guard.counts().holds;
+  status_.ramps = guard.counts().ramps;
   cycle_sum_ = 0.0;
   cycle_max_ = 0.0;
   cycle_count_ = 0;

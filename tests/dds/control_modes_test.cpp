@@ -404,7 +404,7 @@ TEST_F(ControlModesTest, AResentRequestGetsTheStoredReplyAndDoesNotRunAgain) {
   EXPECT_EQ(service_->mode(Limb("right_arm")), "impedance");
 }
 
-TEST_F(ControlModesTest, StaleInputsZeroTheSetpointsAndRecoveryRestoresThem) {
+TEST_F(ControlModesTest, LateInputsHoldThenRampThenZeroAndFreshSamplesResume) {
   Start(122);
   int k = 0;
   Steps(&k, 2);
@@ -415,28 +415,51 @@ TEST_F(ControlModesTest, StaleInputsZeroTheSetpointsAndRecoveryRestoresThem) {
   Reply reply = SetMode(limb, "impedance", gains);
   ASSERT_TRUE(reply.success) << reply.reason;
   Steps(&k, 5);
-  ASSERT_GT(MaxAbs(Setpoints(limb)), 0.0);
+  const std::vector<double> before = Setpoints(limb);
+  ASSERT_GT(MaxAbs(before), 0.0);
   ASSERT_FALSE(service_->counters().inputs_stale);
 
-  // Past the stale limit by the fake clock: zero setpoints, the mode kept.
-  const auto limit = std::chrono::duration<double>(config_.dds.stale_periods *
-                                                   config_.estimator.sample_period);
-  now_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(limit) +
-          std::chrono::microseconds(1);
-  const std::uint64_t zeros = service_->counters().zero_setpoints_published;
+  // By the fake clock, from the last sample's arrival: past the stale limit (2 periods) the
+  // estimates are invalid but the setpoints are held (the ramp starts after 1 + 2 periods).
+  const double period = config_.estimator.sample_period;
+  const double grace = config_.controller.late_samples.grace_periods;
+  const double ramp = config_.controller.late_samples.ramp_time;
+  const Time arrival = now_;
+  const auto at = [&](double seconds) {
+    return arrival + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(seconds));
+  };
+  now_ = at(config_.dds.stale_periods * period + 1e-6);
   service_->Spin(std::chrono::milliseconds(0));
   EXPECT_TRUE(service_->counters().inputs_stale);
   EXPECT_FALSE(service_->counters().estimates_valid);
+  EXPECT_EQ(Setpoints(limb), before) << "held";
+  // Half way down the ramp: half the setpoints.
+  now_ = at((1.0 + grace) * period + 0.5 * ramp);
+  service_->Spin(std::chrono::milliseconds(0));
+  const std::vector<double> half = Setpoints(limb);
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    EXPECT_NEAR(half[i], 0.5 * before[i], 1e-6 * std::abs(before[i]) + 1e-12) << i;
+  }
+  // At the deadline: zero, the mode kept.
+  const std::uint64_t zeros = service_->counters().zero_setpoints_published;
+  now_ = at((1.0 + grace) * period + ramp + 1e-6);
+  service_->Spin(std::chrono::milliseconds(0));
   EXPECT_GT(service_->counters().zero_setpoints_published, zeros);
   for (const double v : Setpoints(limb)) {
     EXPECT_EQ(v, 0.0);
   }
   EXPECT_EQ(service_->mode(Limb(limb)), "impedance");
 
-  // The next good sample restores the impedance law's setpoints.
+  // Fresh samples: zero until resume_samples of them, then the impedance law's setpoints.
+  const int resume = config_.controller.late_samples.resume_samples;
+  for (int i = 1; i < resume; ++i) {
+    GoodStep(++k);
+    EXPECT_TRUE(service_->counters().estimates_valid);
+    EXPECT_EQ(MaxAbs(Setpoints(limb)), 0.0) << "fresh sample " << i;
+  }
   GoodStep(++k);
   EXPECT_FALSE(service_->counters().inputs_stale);
-  EXPECT_TRUE(service_->counters().estimates_valid);
   EXPECT_GT(MaxAbs(Setpoints(limb)), 0.0);
 }
 

@@ -202,12 +202,19 @@ TEST_F(ServeTest, StaleInputsZeroTheSetpointsAndTheServiceRecovers) {
   service_->Spin(std::chrono::milliseconds(0));
   EXPECT_FALSE(service_->counters().inputs_stale);
   EXPECT_EQ(service_->counters().stale_events, 0u);
-  // ...stale just past it: estimates invalid, setpoints published as zero.
+  // ...stale just past it: estimates invalid; the setpoints zero once the hold and the ramp
+  // are over (core::SetpointGuard; every limb is off here, so they were zero all along).
   const std::uint64_t zero_before = service_->counters().zero_setpoints_published;
   now_ = arrival + periods(config_.dds.stale_periods) + std::chrono::microseconds(1);
   service_->Spin(std::chrono::milliseconds(0));
   EXPECT_TRUE(service_->counters().inputs_stale);
   EXPECT_FALSE(service_->counters().estimates_valid);
+  EXPECT_EQ(service_->counters().stale_events, 1u);
+  now_ = arrival + periods(1.0 + config_.controller.late_samples.grace_periods) +
+         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+             std::chrono::duration<double>(config_.controller.late_samples.ramp_time)) +
+         std::chrono::microseconds(1);
+  service_->Spin(std::chrono::milliseconds(0));
   EXPECT_EQ(service_->counters().stale_events, 1u);
   EXPECT_EQ(service_->counters().zero_setpoints_published, zero_before + 1);
   for (std::size_t l = 0; l < config_.limbs.size(); ++l) {

@@ -21,6 +21,7 @@
 #include "wbe/core/control.hpp"
 #include "wbe/core/control_setup.hpp"
 #include "wbe/core/estimator.hpp"
+#include "wbe/core/setpoint_guard.hpp"
 
 namespace wbe::core {
 
@@ -70,7 +71,22 @@ class ControlCycle {
   Fault Compute(const Eigen::Ref<const VecX>& q, const Eigen::Ref<const VecX>& tau_ext,
                 const Vec3& gravity_base, bool zero);
 
-  /// After Compute: limb l's motor voltages (LimbControlParams::motors order) [V] and its
+  /// Setup: the hold-ramp-zero rule of Sample and Tick (wbe/core/setpoint_guard.hpp); until
+  /// called, SetpointGuardOptions{}. Throws std::invalid_argument on an option out of range.
+  void SetGuard(const SetpointGuardOptions& options);
+
+  /// Cycle: one sample at `now` [s, the caller's steady clock]; `valid`: its estimate is usable.
+  /// While the guard is in state control the setpoints are Compute(q, tau_ext, gravity_base,
+  /// false), and are kept; otherwise (a late spell, an unusable estimate) they are the kept ones
+  /// times the guard's scale: held, ramped, zero. Returns Compute's fault (none if not run).
+  Fault Sample(double now, bool valid, const Eigen::Ref<const VecX>& q,
+               const Eigen::Ref<const VecX>& tau_ext, const Vec3& gravity_base);
+  /// Cycle: no sample by `now` [s]: hold, ramp or zero the kept setpoints. True when they
+  /// changed (publish them again).
+  bool Tick(double now);
+  [[nodiscard]] const SetpointGuard& guard() const { return guard_; }
+
+  /// After Compute, Sample or Tick: limb l's motor voltages (LimbControlParams::motors order) [V] and its
   /// joint-space voltages T^T u (LimbSpec::joints order) [V].
   [[nodiscard]] const VecX& motor_voltages(std::size_t l) const { return u_motor_[l]; }
   [[nodiscard]] const VecX& joint_voltages(std::size_t l) const { return u_joint_[l]; }
@@ -90,6 +106,11 @@ class ControlCycle {
   std::vector<VecX> u_motor_, u_joint_;
   GravityCompensation gravity_;
   VecX g_, hold_;
+  SetpointGuard guard_;
+  std::vector<VecX> kept_motor_, kept_joint_;  ///< the setpoints of the last fresh sample
+
+  /// Cycle: outputs = kept setpoints times the guard's scale (zero for an inactive limb).
+  void ApplyGuard();
 };
 
 }  // namespace wbe::core
