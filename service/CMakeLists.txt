@@ -54,6 +54,7 @@ target_sources(wbe_service PRIVATE
   dds/messages.cpp
   dds/serve.cpp
   dds/serve_commands.cpp
+  dds/command_parser.cpp
   dds/serve_inputs.cpp
   dds/serve_outputs.cpp
   dds/serve_status.cpp

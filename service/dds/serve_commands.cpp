@@ -5,21 +5,10 @@
 #include <cmath>
 #include <sstream>
 
+#include "service/dds/command_parser.hpp"
 #include "service/dds/serve.hpp"
 
 namespace wbe::service::dds {
-
-namespace {
-
-std::string JoinNames(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& n : names) {
-    out += (out.empty() ? "" : ", ") + n;
-  }
-  return out;
-}
-
-}  // namespace
 
 ServeCommands::ServeCommands(const Participant& participant, const Topics& topics,
                              Target target, WaitSet* waitset)
@@ -151,69 +140,8 @@ std::string ServeCommands::ConfigYaml() const {
 void ServeCommands::SetMode(std::uint64_t id, const std::string& command, const std::string& limb,
                             const std::string& mode, std::span<const double> gains,
                             ServeLog* log) {
-  static const std::string kModes =
-      "the modes are 'off' (no gains), 'torque' (gains: tau_d [N m] per joint) and "
-      "'impedance' (gains: K_d [N m/rad] per joint, then q_d [rad] per joint)";
-  core::ControlCycle& control = target_.control;
-  const int index = control.FindLimb(limb);
-  if (index < 0) {
-    std::vector<std::string> names;
-    for (std::size_t l = 0; l < control.size(); ++l) {
-      names.push_back(control.limb(l).name);
-    }
-    Reply(id, command, false,
-          "unknown limb '" + limb + "' (the limbs are: " + JoinNames(names) + ")", {}, log);
-    return;
-  }
-  const auto l = static_cast<std::size_t>(index);
-  const std::vector<std::string>& joints = control.limb(l).joints;
-  const std::size_t n = joints.size();
-  auto reject = [&](const std::string& why) {
-    Reply(id, command, false,
-          why + "; mode stays '" + std::string(core::ToString(control.mode(l))) + "'", {}, log);
-  };
-  if (mode == "off") {
-    if (!gains.empty()) {
-      reject("limb '" + limb + "': mode 'off' takes no gains, got " +
-             std::to_string(gains.size()));
-      return;
-    }
-    (void)control.SetOff(l);
-    Reply(id, command, true, "", limb + ": off", log);
-    return;
-  }
-  if (mode != "torque" && mode != "impedance") {
-    reject("limb '" + limb + "': unknown control mode '" + mode + "'; " + kModes);
-    return;
-  }
-  if (control.controller(l) == nullptr) {
-    reject("limb '" + limb + "': control mode '" + mode +
-           "' is not available, the limb has no controller (" + control.unavailable(l) +
-           "); only 'off'");
-    return;
-  }
-  const bool torque = mode == "torque";
-  const std::size_t expected = torque ? n : 2 * n;
-  if (gains.size() != expected) {
-    reject("limb '" + limb + "': mode '" + mode + "' takes " + std::to_string(expected) +
-           " gains for its " + std::to_string(n) + " joints (" + JoinNames(joints) + "), got " +
-           std::to_string(gains.size()) + "; " + kModes);
-    return;
-  }
-  const core::CommandReply result =
-      torque ? control.SetTorque(l, gains)
-             : control.SetImpedance(l, gains.first(n), gains.subspan(n, n));
-  if (!result.accepted) {
-    reject(result.message);
-    return;
-  }
-  std::ostringstream text;
-  text << limb << ": " << mode << " [";
-  for (std::size_t i = 0; i < gains.size(); ++i) {
-    text << (i ? ", " : "") << gains[i];
-  }
-  text << "]";
-  Reply(id, command, true, "", text.str(), log);
+  CommandOutcome outcome = RunSetMode(target_.control, limb, mode, gains);
+  Reply(id, command, outcome.success, std::move(outcome.reason), std::move(outcome.result), log);
 }
 
 void ServeCommands::SetContacts(std::uint64_t id, const std::string& command,
@@ -237,27 +165,22 @@ void ServeCommands::SetContacts(std::uint64_t id, const std::string& command,
 }
 
 void ServeCommands::HandleCommand(const msg::Command& c, ServeLog* log) {
-  const std::string command = c.command != nullptr ? c.command : "";
-  const std::uint64_t id = c.request_id;
-  auto str = [](const char* s) { return std::string(s != nullptr ? s : ""); };
+  const CommandRequest request = ParseCommand(c);
+  const std::string& command = request.command;
+  const std::uint64_t id = request.id;
   if (command == "get_config") {
     Reply(id, command, true, "", ConfigYaml(), log);
   } else if (command == "set_mode") {
-    SetMode(id, command, str(c.limb), str(c.mode),
-            std::span<const double>(c.gains._buffer, c.gains._length), log);
+    SetMode(id, command, request.limb, request.mode, request.gains, log);
   } else if (command == "set_contacts") {
-    std::vector<std::string> frames;
-    for (std::uint32_t i = 0; i < c.frames._length; ++i) {
-      frames.push_back(str(c.frames._buffer[i]));
-    }
-    SetContacts(id, command, frames, log);
+    SetContacts(id, command, request.frames, log);
   } else if (command == "calibrate_offsets") {
     if (target_.cycle.calibrating()) {
       Reply(id, command, false, "an offset calibration is already in progress", {}, log);
       return;
     }
     try {
-      target_.cycle.BeginOffsetCalibration(c.samples > 0 ? c.samples : 1000u);
+      target_.cycle.BeginOffsetCalibration(request.samples > 0 ? request.samples : 1000u);
     } catch (const std::exception& error) {
       Reply(id, command, false, error.what(), {}, log);
       return;
