@@ -173,7 +173,8 @@ ControlCycle::Fault ControlCycle::Sample(double now, bool valid, const Eigen::Re
                                          const Eigen::Ref<const VecX>& tau_ext,
                                          const Vec3& gravity_base) {
   guard_.Sample(now, valid);
-  if (guard_.state() != SetpointState::kControl) {
+  // An unusable estimate never makes setpoints, even within the jitter allowance: the kept ones.
+  if (!valid || guard_.state() != SetpointState::kControl) {
     ApplyGuard();
     return {};
   }

@@ -91,7 +91,9 @@ bool SetpointGuard::Tick(double now) {
       ++counts_.ramps;
       fresh_run_ = 0;
     }
-    const double s = options_.ramp_time > 0.0 ? 1.0 - (now - ramp_at) / options_.ramp_time : 0.0;
+    // Zero from the deadline on exactly (not a rounding error's worth of voltage after it).
+    const bool over = now >= ramp_at + options_.ramp_time;
+    const double s = over ? 0.0 : 1.0 - (now - ramp_at) / options_.ramp_time;
     if (s > 0.0) {
       state_ = SetpointState::kRamp;
       scale_ = s;

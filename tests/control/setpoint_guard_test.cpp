@@ -30,7 +30,7 @@ SetpointGuardOptions Options() {
 }
 
 /// Fresh samples at t = 0, P, ..., (n - 1) P; returns the last time.
-double Run(SetpointGuard* g, int n, double t0 = 0.0) {
+double FreshSamples(SetpointGuard* g, int n, double t0 = 0.0) {
   double t = t0;
   for (int i = 0; i < n; ++i) {
     t = t0 + i * kP;
@@ -41,7 +41,7 @@ double Run(SetpointGuard* g, int n, double t0 = 0.0) {
 
 TEST(SetpointGuard, ItsTimelineIsControlHoldRampZero) {
   SetpointGuard g(Options());
-  const double t = Run(&g, 5);
+  const double t = FreshSamples(&g, 5);
   // Up to 1.5 P: control (jitter).
   EXPECT_FALSE(g.Tick(t + 1.4 * kP));
   EXPECT_EQ(g.state(), SetpointState::kControl);
@@ -70,7 +70,7 @@ TEST(SetpointGuard, ItsTimelineIsControlHoldRampZero) {
 
 TEST(SetpointGuard, OneLateSampleIsHeldNotZeroed) {
   SetpointGuard g(Options());
-  double t = Run(&g, 5);
+  double t = FreshSamples(&g, 5);
   (void)g.Tick(t + 2.0 * kP);
   EXPECT_EQ(g.state(), SetpointState::kHold);
   EXPECT_EQ(g.scale(), 1.0);
@@ -79,7 +79,7 @@ TEST(SetpointGuard, OneLateSampleIsHeldNotZeroed) {
   g.Sample(t, true);
   EXPECT_EQ(g.state(), SetpointState::kControl);
   EXPECT_EQ(g.scale(), 1.0);
-  (void)Run(&g, 5, t + kP);
+  (void)FreshSamples(&g, 5, t + kP);
   EXPECT_EQ(g.state(), SetpointState::kControl);
   EXPECT_EQ(g.counts().late_samples, 1u);
   EXPECT_EQ(g.counts().holds, 1u);
@@ -102,7 +102,7 @@ TEST(SetpointGuard, JitterWithinHalfAPeriodIsNeitherLateNorHeld) {
 
 TEST(SetpointGuard, ZeroIsReachedByTheDeadlineHoweverRarelyItIsTicked) {
   SetpointGuard g(Options());
-  const double t = Run(&g, 3);
+  const double t = FreshSamples(&g, 3);
   // The first look after the fault comes long after the deadline: zero, and the hold and
   // the ramp are both counted.
   EXPECT_TRUE(g.Tick(t + 0.5));
@@ -113,7 +113,7 @@ TEST(SetpointGuard, ZeroIsReachedByTheDeadlineHoweverRarelyItIsTicked) {
 
 TEST(SetpointGuard, AnUnusableEstimateCountsAsNoSample) {
   SetpointGuard g(Options());
-  double t = Run(&g, 3);
+  double t = FreshSamples(&g, 3);
   for (int i = 1; i <= 10; ++i) {
     g.Sample(t + i * kP, false);  // on time, but the estimate is invalid
   }
@@ -127,7 +127,7 @@ TEST(SetpointGuard, AnUnusableEstimateCountsAsNoSample) {
 
 TEST(SetpointGuard, ResumesAfterResumeSamplesFreshSamplesInARow) {
   SetpointGuard g(Options());
-  double t = Run(&g, 3);
+  double t = FreshSamples(&g, 3);
   t += 0.1;
   (void)g.Tick(t);
   ASSERT_EQ(g.state(), SetpointState::kZero);
@@ -163,7 +163,7 @@ TEST(SetpointGuard, ZeroRampTimeStepsToZeroAtTheHoldsEnd) {
   SetpointGuardOptions o = Options();
   o.ramp_time = 0.0;
   SetpointGuard g(o);
-  const double t = Run(&g, 2);
+  const double t = FreshSamples(&g, 2);
   EXPECT_FALSE(g.Tick(t + 3.0 * kP));
   EXPECT_TRUE(g.Tick(t + 3.0 * kP + 1e-9));
   EXPECT_EQ(g.state(), SetpointState::kZero);

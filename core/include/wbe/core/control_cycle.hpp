@@ -76,9 +76,9 @@ class ControlCycle {
   void SetGuard(const SetpointGuardOptions& options);
 
   /// Cycle: one sample at `now` [s, the caller's steady clock]; `valid`: its estimate is usable.
-  /// While the guard is in state control the setpoints are Compute(q, tau_ext, gravity_base,
-  /// false), and are kept; otherwise (a late spell, an unusable estimate) they are the kept ones
-  /// times the guard's scale: held, ramped, zero. Returns Compute's fault (none if not run).
+  /// A valid sample with the guard in state control gives Compute(q, tau_ext, gravity_base,
+  /// false), which is kept; otherwise (an unusable estimate, a late spell) the setpoints are the
+  /// kept ones times the guard's scale: held, ramped, zero. Returns Compute's fault (none if not run).
   Fault Sample(double now, bool valid, const Eigen::Ref<const VecX>& q,
                const Eigen::Ref<const VecX>& tau_ext, const Vec3& gravity_base);
   /// Cycle: no sample by `now` [s]: hold, ramp or zero the kept setpoints. True when they
