@@ -15,6 +15,9 @@ option(WBE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(WBE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(WBE_WERROR "Treat warnings as errors (the ci preset turns this on)" OFF)
 option(WBE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(WBE_BUILD_FUZZ
+       "Build the libFuzzer targets of tests/fuzz and only what they need (clang; the fuzz preset)"
+       OFF)
 
 if(WBE_BUILD_SERVICE AND NOT WBE_BUILD_SIM)
   message(FATAL_ERROR "WBE_BUILD_SERVICE=ON needs WBE_BUILD_SIM=ON (`wbe sim` and `wbe "
@@ -33,6 +36,13 @@ target_compile_options(wbe_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra>
   $<$<BOOL:${WBE_WERROR}>:-Werror>)
 
+if(WBE_BUILD_FUZZ)
+  # Every library instrumented for coverage, ASan and UBSan; the targets link -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(WBE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -46,7 +56,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 pkg_check_modules(CONSOLE_BRIDGE REQUIRED IMPORTED_TARGET console_bridge)
 
-if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE)
+if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE OR WBE_BUILD_FUZZ)
   find_package(yaml-cpp REQUIRED)  # wbe::yaml, the configuration files' reader
 endif()
 if(WBE_BUILD_SIM)
@@ -58,9 +68,13 @@ if(WBE_BUILD_SERVICE)
   find_package(CLI11 REQUIRED)
   find_package(CycloneDDS REQUIRED)
 endif()
+if(WBE_BUILD_FUZZ AND NOT WBE_BUILD_SERVICE)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(CycloneDDS REQUIRED)  # the DDS message types (idlc), not a participant
+endif()
 
 add_subdirectory(core)
-if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE)
+if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE OR WBE_BUILD_FUZZ)
   add_subdirectory(yaml)  # the strict YAML reader of every configuration file
 endif()
 if(WBE_BUILD_SIM)
@@ -69,9 +83,11 @@ endif()
 if(WBE_BUILD_SERVICE)
   add_subdirectory(idl)
   add_subdirectory(service)
+elseif(WBE_BUILD_FUZZ)
+  add_subdirectory(idl)
 endif()
 # The robot-model resolver is the applications' (the program, tests, benchmarks), not core's.
-if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE OR WBE_BUILD_TESTS OR WBE_BUILD_BENCHMARKS)
+if(WBE_BUILD_SIM OR WBE_BUILD_SERVICE OR WBE_BUILD_TESTS OR WBE_BUILD_BENCHMARKS OR WBE_BUILD_FUZZ)
   add_subdirectory(resolver)
 endif()
 
@@ -82,6 +98,11 @@ if(WBE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+if(WBE_BUILD_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(WBE_BUILD_BENCHMARKS)
