@@ -279,7 +279,7 @@ struct Service::Impl {
       }
     }
     if (changed && control.guard().state() == core::SetpointState::kZero) {
-      log.Line(LogKey::kStale, "no fresh joint state for %.1f ms: setpoints zero",
+      log.Line(LogKey::kSetpoints, "no fresh joint state for %.1f ms: setpoints zero",
                1e3 * Seconds(now - last_joint_arrival));
     }
   }

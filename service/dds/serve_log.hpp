@@ -25,6 +25,7 @@ enum class LogKey : std::size_t {
   kRecovered,
   kRestart,
   kControl,
+  kSetpoints,  ///< the setpoints reached zero (docs/late_samples.md)
   kCount
 };
 
