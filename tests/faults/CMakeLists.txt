@@ -1,6 +1,6 @@
 # Fault injection (issue 15 item 4; docs/faults.md), loopback only, each test its own domain.
-# Subscriber faults (domain 215) and the short soak (216). More fault tests (kill -9 of the plant
-# or of wbe serve) are added by other branches with their own domains.
+# Subscriber faults (domain 215), the short soak (216), kill -9 of the plant (203; hold, ramp and
+# zero: docs/late_samples.md).
 add_executable(wbe_fault_subscriber fault_subscriber.cpp)
 target_link_libraries(wbe_fault_subscriber PRIVATE wbe::service wbe::warnings)
 target_include_directories(wbe_fault_subscriber PRIVATE ${PROJECT_SOURCE_DIR})
@@ -26,3 +26,12 @@ add_test(NAME faults.soak_short
           --wbe $<TARGET_FILE:wbe> --out ${CMAKE_CURRENT_BINARY_DIR}/soak_short --report-loss)
 set_tests_properties(faults.soak_short PROPERTIES
   ENVIRONMENT "${WBE_FAULTS_LOOPBACK}" TIMEOUT 300 LABELS "dds;faults")
+set(WBE_FAULTS_ENV ${WBE_FAULTS_LOOPBACK} "PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python")
+
+# kill -9 the plant mid-run: setpoints zero within the deadline, status says why; a new run's
+# estimates valid within 2 periods (domain 203).
+add_test(NAME faults.plant_kill
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/plant_kill_test.py
+          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 203)
+set_tests_properties(faults.plant_kill PROPERTIES
+  ENVIRONMENT "${WBE_FAULTS_ENV}" TIMEOUT 600 LABELS faults)
