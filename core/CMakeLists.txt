@@ -10,6 +10,8 @@ add_library(wbe_core
   src/contact_planning.cpp
   src/ft_preprocessing.cpp
   src/offset_calibration.cpp
+  src/offset_innovation.cpp
+  src/offset_tracking.cpp
   src/cycle.cpp
   src/control.cpp
   src/control_cycle.cpp

@@ -149,6 +149,9 @@ Status EstimationCycle::Run(double t, bool ddq_carried) {
   assembled_ = inputs_.Assemble(t, ddq_carried, &in_);
   const Status status = estimator_.Estimate(in_, &out_);
   valid_ = FinishSample(status, assembled_, &out_);
+  if (tracker_ && status == Status::kOk && assembled_.imu_fresh) {
+    tracker_->Update(t, &estimator_);  // offsets for the next sample
+  }
   if (status == Status::kOk && calibration_remaining_ > 0 && assembled_.imu_fresh) {
     (void)estimator_.AddCalibrationSample(in_);
     if (--calibration_remaining_ == 0) {
@@ -177,7 +180,17 @@ void EstimationCycle::BeginOffsetCalibration(std::uint32_t samples) {
 std::vector<Vec6> EstimationCycle::FinishOffsetCalibration() {
   calibration_remaining_ = 0;
   calibration_complete_ = false;
-  return estimator_.FinishOffsetCalibration();
+  std::vector<Vec6> offsets = estimator_.FinishOffsetCalibration();
+  if (tracker_) {
+    tracker_->Reset(offsets, /*trusted=*/true);
+  }
+  return offsets;
+}
+
+void EstimationCycle::EnableOffsetTracking(const OffsetTrackingOptions& options, bool trusted) {
+  const std::vector<Vec6> offsets = estimator_.offsets();
+  estimator_.SetOffsets(offsets);  // installs the preprocessing the tracker writes into
+  tracker_.emplace(model(), options, estimator_.options().sample_period, offsets, trusted);
 }
 
 }  // namespace wbe::core

@@ -29,10 +29,12 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "wbe/core/estimator.hpp"
+#include "wbe/core/offset_tracking.hpp"
 
 namespace wbe::core {
 
@@ -148,6 +150,17 @@ class EstimationCycle {
   [[nodiscard]] const Estimator& estimator() const { return estimator_; }
   [[nodiscard]] const Model& model() const { return estimator_.model(); }
 
+  // --- Online offset tracking (offset_tracking.hpp, docs/offset_tracking.md) ----------------
+  /// Setup: runs an OffsetTracker after every usable sample's estimate (status kOk, IMU fresh),
+  /// starting from the estimator's current offsets (`trusted`: see OffsetTracker). Throws
+  /// EstimatorError. A calibration that completes resets it to the calibrated offsets.
+  void EnableOffsetTracking(const OffsetTrackingOptions& options, bool trusted);
+  /// The tracker, or nullptr when tracking is not enabled.
+  [[nodiscard]] OffsetTracker* offset_tracker() { return tracker_ ? &*tracker_ : nullptr; }
+  [[nodiscard]] const OffsetTracker* offset_tracker() const {
+    return tracker_ ? &*tracker_ : nullptr;
+  }
+
  private:
   Estimator estimator_;
   CycleInputs inputs_;
@@ -157,6 +170,7 @@ class EstimationCycle {
   bool valid_ = false;
   std::uint32_t calibration_remaining_ = 0;
   bool calibration_complete_ = false;
+  std::optional<OffsetTracker> tracker_;
 };
 
 }  // namespace wbe::core

@@ -214,6 +214,16 @@ class Estimator {
   /// EstimatorError on a wrong count or a non-finite value. Setup.
   void SetOffsets(std::span<const Vec6> offsets);
 
+  // --- Online offset tracking (offset_tracking.hpp; core/src/offset_innovation.cpp) -----------
+  /// Cycle: after an Estimate that returned kOk, the innovation of sensor k against sub-model s,
+  /// which k must bound alone: k's preprocessed reading minus the reading s's contact-free
+  /// balance predicts, in k's URDF frame and direction [N; N m] (= offset error + noise + any
+  /// contact on s). False (z untouched) when s is not bounded by k alone or k was not healthy.
+  [[nodiscard]] bool OffsetInnovation(SubModelIndex s, SensorIndex k, Vec6* z) const;
+  /// Cycle: replaces sensor k's FtPreprocessing::offset; false (nothing changed) for a bad
+  /// index, a non-finite value or no preprocessing installed (SetOffsets installs it).
+  bool SetOffset(SensorIndex k, const Vec6& offset);
+
   [[nodiscard]] const Model& model() const { return *model_; }
   [[nodiscard]] const EstimatorOptions& options() const { return options_; }
 
