@@ -5,11 +5,13 @@ add_library(wbe_service
   model_loading.cpp
   table.cpp
   config.cpp
+  offset_tracking_config.cpp
   signals.cpp
   replay.cpp
   replay_command.cpp
   replay_input.cpp
   replay_output.cpp
+  replay_offsets.cpp
   sim_command.cpp
   experiment.cpp
   experiment_identify.cpp

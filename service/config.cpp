@@ -118,7 +118,7 @@ void ReadEstimator(const Reader& reader, const YAML::Node& node, const std::stri
   reader.ForEachKey(
       node, path,
       {"contacts", "imu_frame", "derivatives", "derivative_cutoff_hz", "sample_period",
-       "stale_after"},
+       "stale_after", "offset_tracking"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "contacts") {
           reader.ExpectSequence(value, key_path);
@@ -155,6 +155,8 @@ void ReadEstimator(const Reader& reader, const YAML::Node& node, const std::stri
           estimator->sample_period = reader.NumberAtLeast(value, key_path, 0.0, true);
         } else if (key == "stale_after") {
           estimator->stale_after = reader.NumberAtLeast(value, key_path, 0.0, true);
+        } else if (key == "offset_tracking") {
+          ReadOffsetTracking(reader, value, key_path, &estimator->offset_tracking);
         }
       });
 }

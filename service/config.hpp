@@ -21,6 +21,7 @@
 #include "wbe/core/estimator.hpp"
 #include "wbe/core/model.hpp"
 #include "wbe/yaml/config_error.hpp"
+#include "service/offset_tracking_config.hpp"
 
 namespace wbe::service {
 
@@ -110,6 +111,8 @@ struct Config {
     double derivative_cutoff_hz = 50.0;
     double sample_period = 0.001;  ///< [s]
     double stale_after = 0.005;    ///< [s]
+    /// estimator.offset_tracking (docs/offset_tracking.md); off by default.
+    OffsetTrackingConfig offset_tracking;
   } estimator;
 
   std::vector<FtConfig> ft;  ///< in file order

@@ -1,4 +1,5 @@
 #include "service/replay.hpp"
+#include "service/replay_offsets.hpp"
 
 #include <omp.h>
 
@@ -192,6 +193,10 @@ ReplaySetup Setup(const ReplayOptions& options) {
       setup.sequential = true;
       setup.sequential_reason = ft.where.Describe() + ": a low-pass filter on " + ft.sensor;
     }
+  }
+  if (options.track_offsets) {
+    setup.sequential = true;
+    setup.sequential_reason = "--track-offsets (each sample's offsets come from the previous)";
   }
   if (setup.sequential) {
     setup.notes.push_back("samples depend on each other (" + setup.sequential_reason +
@@ -564,6 +569,16 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
     parsers.push_back(std::make_unique<ReplayLineParser>(*estimators.front()));
   }
   const EstimateWriter writer(model);
+  // --track-offsets: the online tracker after each estimate, as in core::EstimationCycle::Run.
+  std::optional<core::OffsetTracker> tracker;
+  if (options.track_offsets) {
+    try {
+      tracker.emplace(MakeReplayTracker(setup.config, estimators.front().get()));
+    } catch (const core::EstimatorError& e) {
+      throw ReplayError(setup.config.estimator.offset_tracking.where.Describe() + ": " +
+                        e.what());
+    }
+  }
 
   const std::size_t chunk = std::max<std::size_t>(1, options.chunk_lines);
   std::vector<Slot> slots(chunk);
@@ -592,6 +607,9 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
     // A line's contacts override holds for that line only (EstimatorInput::contacts_override).
     const core::Status status = estimator.Estimate(slot.sample.input, &slot.output);
     (void)core::FinishSample(status, slot.assembled, &slot.output);
+    if (tracker && status == core::Status::kOk && slot.assembled.imu_fresh) {
+      tracker->Update(slot.sample.input.t, &estimator);  // offsets for the next line
+    }
     if (status != core::Status::kOk) {
       std::string reason = "estimator: " + std::string(core::ToString(status));
       if (status == core::Status::kIllPosed && slot.sample.has_contacts) {
@@ -606,6 +624,9 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
       return;
     }
     slot.flagged = writer.AppendEstimate(slot.sample.input.t, slot.output, &slot.text);
+    if (tracker) {
+      AppendOffsetKeys(model, *tracker, &slot.text);
+    }
     if (slot.flagged) {
       slot.message =
           HealthMessage(model, slot.sample, slot.output, setup.estimator_options.stale_after);

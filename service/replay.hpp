@@ -35,6 +35,9 @@ struct ReplayOptions {
   int threads = 0;                 ///< 0: OpenMP's default (OMP_NUM_THREADS)
   std::size_t chunk_lines = 1024;  ///< lines read, estimated and written per step
   bool progress = false;           ///< a progress line on `err` (for a terminal)
+  /// --track-offsets: online offset tracking (in order, one thread) and the "ft_offsets",
+  /// "ft_offset_status" keys per line.
+  bool track_offsets = false;
 };
 
 struct ReplaySummary {

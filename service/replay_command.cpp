@@ -74,6 +74,10 @@ void AddReplayCommand(CLI::App& app) {
   CLI::Option* contacts = command->add_option(
       "--contacts", flags->contacts, "Comma-separated contact frames, one per sub-model");
 
+  command->add_flag("--track-offsets", flags->options.track_offsets,
+                    "Track the F/T offsets online (estimator.offset_tracking; in order) and add "
+                    "ft_offsets and ft_offset_status to each line");
+
   command->callback([flags, base_frame, sensors, contacts]() {
     ReplayOptions options = flags->options;
     if (base_frame->count() > 0) {

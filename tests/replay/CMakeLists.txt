@@ -11,7 +11,8 @@ target_link_libraries(replay_generate PRIVATE wbe_replay_synthetic wbe::resolver
 add_executable(replay_test
   config_test.cpp
   json_reader_test.cpp
-  replay_test.cpp)
+  replay_test.cpp
+  offset_tracking_config_test.cpp)
 target_link_libraries(replay_test PRIVATE
   wbe::service wbe_replay_synthetic wbe::warnings GTest::gtest_main)
 target_compile_definitions(replay_test PRIVATE
