@@ -6,11 +6,13 @@ add_library(wbe_service
   table.cpp
   config.cpp
   serve_config.cpp
+  offset_tracking_config.cpp
   signals.cpp
   replay.cpp
   replay_command.cpp
   replay_input.cpp
   replay_output.cpp
+  replay_offsets.cpp
   sim_command.cpp
   experiment.cpp
   experiment_identify.cpp

@@ -22,6 +22,7 @@
 #include "wbe/core/model.hpp"
 #include "wbe/core/setpoint_guard.hpp"
 #include "wbe/yaml/config_error.hpp"
+#include "service/offset_tracking_config.hpp"
 
 namespace wbe::service {
 
@@ -135,6 +136,8 @@ struct Config {
     double derivative_cutoff_hz = 50.0;
     double sample_period = 0.001;  ///< [s]
     double stale_after = 0.005;    ///< [s]
+    /// estimator.offset_tracking (docs/offset_tracking.md); off by default.
+    OffsetTrackingConfig offset_tracking;
   } estimator;
 
   std::vector<FtConfig> ft;  ///< in file order

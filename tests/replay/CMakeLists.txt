@@ -13,7 +13,8 @@ add_executable(replay_test
   json_reader_test.cpp
   json_fast_reader_test.cpp
   replay_output_test.cpp
-  replay_test.cpp)
+  replay_test.cpp
+  offset_tracking_config_test.cpp)
 target_link_libraries(replay_test PRIVATE
   wbe::service wbe_replay_synthetic wbe::warnings GTest::gtest_main simdjson::simdjson)
 target_compile_definitions(replay_test PRIVATE
