@@ -15,7 +15,11 @@ add_library(wbe_core
   src/control_cycle.cpp
   src/actuation.cpp
   src/control_setup.cpp
-  src/wire_names.cpp)
+  src/wire_names.cpp
+  src/stl.cpp
+  src/urdf_collisions.cpp
+  src/link_surfaces.cpp
+  src/locator.cpp)
 add_library(wbe::core ALIAS wbe_core)
 set_target_properties(wbe_core PROPERTIES EXPORT_NAME core)
 target_include_directories(wbe_core PUBLIC

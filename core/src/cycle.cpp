@@ -129,6 +129,9 @@ bool FinishSample(Status status, const AssembledSample& assembled, EstimatorOutp
       limb.external_joint_torques.setZero();
       std::fill(limb.joint_valid.begin(), limb.joint_valid.end(), false);
     }
+    for (LocatedContact& located : out->located) {
+      located.status = LocationStatus::kNoForce;  // withheld with the rest
+    }
     return false;
   }
   return std::all_of(out->sensor_health.begin(), out->sensor_health.end(),

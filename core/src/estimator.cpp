@@ -286,6 +286,9 @@ void Estimator::Impl::ProjectOnJoints(const ContactSet& set, EstimatorOutput* ou
   // E and bad are all zero between samples (each entry is cleared once propagated).
   for (std::size_t c = 0; c < set.contacts.size(); ++c) {
     const Frame& fr = model->frames()[set.contacts[c].frame];
+    if (!located_body.empty() && located_body[model->bodies()[fr.body].submodel] != kNone) {
+      continue;  // localised: its force is projected from the located point (ProjectLocated)
+    }
     E[fr.body] += wrench_base[c];
     if (!submodel_ok[model->bodies()[fr.body].submodel]) {
       bad[fr.body] = 1;
@@ -327,7 +330,8 @@ bool Estimator::Impl::OutputShaped(const EstimatorOutput* out) const {
       static_cast<int>(out->submodel_valid.size()) != nsub ||
       static_cast<int>(out->submodel_health.size()) != nsub ||
       static_cast<int>(out->joint_valid.size()) != nq || out->dq.size() != nq ||
-      out->ddq.size() != nq || out->limbs.size() != limb_joints.size()) {
+      out->ddq.size() != nq || out->limbs.size() != limb_joints.size() ||
+      out->located.size() != (locator ? locator->sub_models().size() : 0U)) {
     return false;
   }
   for (std::size_t l = 0; l < limb_joints.size(); ++l) {
@@ -371,7 +375,53 @@ void Estimator::Impl::Reject(const EstimatorInput& in, EstimatorOutput* out, boo
   std::fill(out->submodel_valid.begin(), out->submodel_valid.end(), false);
   std::fill(out->submodel_health.begin(), out->submodel_health.end(), SubModelHealth::kRejected);
   std::fill(out->joint_valid.begin(), out->joint_valid.end(), false);
+  for (LocatedContact& lc : out->located) {
+    lc.status = LocationStatus::kNoForce;
+  }
   FillLimbs(out);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cycle: contact localisation (locator.hpp; docs/localisation.md)
+
+void Estimator::Impl::LocateContact(const ContactSet& set, SubModelIndex s, const Vec6& residual,
+                                    double t, bool solved, EstimatorOutput* out) {
+  const int slot = locator->SlotOf(s);
+  if (slot < 0) {
+    return;
+  }
+  LocatedContact& lc = out->located[static_cast<std::size_t>(slot)];
+  if (!solved) {
+    lc.status = LocationStatus::kNoForce;
+    return;
+  }
+  locator->Locate(slot, data, residual, t, &lc);
+  const bool found = lc.status == LocationStatus::kLocated ||
+                     lc.status == LocationStatus::kAmbiguous;
+  if (found && set.count[s] == 1) {
+    located_body[s] = lc.body;
+    located_wrench_base[s] << lc.force_base, lc.point_base.cross(lc.force_base);
+  }
+}
+
+void Estimator::Impl::ProjectLocated(EstimatorOutput* out) const {
+  for (SubModelIndex s = 0; s < nsub; ++s) {
+    if (located_body[s] == kNone) {
+      continue;
+    }
+    const Vec3 f = located_wrench_base[s].head<3>();
+    const Vec3 n = located_wrench_base[s].tail<3>();
+    for (BodyIndex b = located_body[s]; b > 0; b = model->bodies()[b].parent) {
+      const Body& body = model->bodies()[b];
+      if (body.kind != BodyJointKind::kMoving) {
+        continue;
+      }
+      const Transform& X = data.X_base_body[b];
+      const bool prismatic = model->joints()[body.joint].type == JointType::kPrismatic;
+      out->external_joint_torques[body.joint] +=
+          prismatic ? X.R.col(2).dot(f) : X.R.col(2).dot(n - X.p.cross(f));
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -477,6 +527,17 @@ Estimator::Estimator(const Model& model, EstimatorOptions options)
   m.E.assign(m.nbodies, Vec6::Zero());
   m.bad.assign(m.nbodies, 0);
   m.submodel_ok.assign(m.nsub, 1);
+  // Contact localisation: the locator over the shared surfaces (throws LocatorError, rethrown
+  // as EstimatorError).
+  if (options_.localisation.surfaces) {
+    try {
+      m.locator.emplace(model, options_.localisation);
+    } catch (const LocatorError& e) {
+      throw EstimatorError(where() + e.what());
+    }
+    m.located_body.assign(m.nsub, kNone);
+    m.located_wrench_base.assign(m.nsub, Vec6::Zero());
+  }
   m.ft_lowpass = detail::FtLowpass(options_, nsensors);
   m.derivatives = detail::DerivativeFilter(
       m.nq, detail::LowpassGain(options_.derivative_cutoff_hz, options_.sample_period),
@@ -583,6 +644,12 @@ EstimatorOutput Estimator::MakeOutput() const {
   out.joint_valid.assign(m.nq, false);
   out.dq = VecX::Zero(m.nq);
   out.ddq = VecX::Zero(m.nq);
+  if (m.locator) {
+    out.located.resize(m.locator->sub_models().size());
+    for (std::size_t i = 0; i < out.located.size(); ++i) {
+      out.located[i].sub_model = m.locator->sub_models()[i];
+    }
+  }
   out.limbs.resize(m.limb_joints.size());
   for (std::size_t l = 0; l < m.limb_joints.size(); ++l) {
     LimbOutput& limb = out.limbs[l];
@@ -646,6 +713,13 @@ void Estimator::ResetFilters() {
   Impl& m = *impl_;
   m.ft_lowpass.RestartAll();
   m.derivatives.Reset();
+  if (m.locator) {
+    m.locator->Reset();
+  }
+}
+
+const ContactLocator* Estimator::locator() const {
+  return impl_->locator ? &*impl_->locator : nullptr;
 }
 
 Status Estimator::Estimate(const EstimatorInput& in, EstimatorOutput* out) {
@@ -684,11 +758,19 @@ Status Estimator::Estimate(const EstimatorInput& in, EstimatorOutput* out) {
   // sensor is unhealthy or the contact set is singular at this q.
   m.wrench.resize(set->contacts.size());
   m.wrench_base.resize(set->contacts.size());
+  std::fill(m.located_body.begin(), m.located_body.end(), kNone);
+  for (LocatedContact& lc : out->located) {
+    lc.status = LocationStatus::kNoForce;
+  }
   for (SubModelIndex s = 0; s < m.nsub; ++s) {
     const Impl::SubModelPlan& plan = m.plans[s];
     SubModelHealth health = SubModelHealth::kInvalidSensor;
     if (m.SensorsOk(plan)) {
-      health = m.SolveContacts(*set, s, m.SubModelResidual(plan));
+      const Vec6 residual = m.SubModelResidual(plan);
+      health = m.SolveContacts(*set, s, residual);
+      if (m.locator) {
+        m.LocateContact(*set, s, residual, in.t, health == SubModelHealth::kOk, out);
+      }
     }
     const bool ok = health == SubModelHealth::kOk;
     if (!ok) {
@@ -705,6 +787,9 @@ Status Estimator::Estimate(const EstimatorInput& in, EstimatorOutput* out) {
   out->contact_wrenches.assign(m.wrench.begin(), m.wrench.end());
 
   m.ProjectOnJoints(*set, out);  // eq. 9
+  if (m.locator) {
+    m.ProjectLocated(out);  // eq. 9 for the located forces
+  }
   m.JointTorques(out);
   m.FillLimbs(out);
   return Status::kOk;

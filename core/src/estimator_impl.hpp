@@ -3,6 +3,7 @@
 // Estimator, shared by estimator.cpp (setup and the cycle, one function per equation of the
 // paper) and offset_calibration.cpp.
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -83,6 +84,19 @@ struct Estimator::Impl {
   // Filters.
   detail::FtLowpass ft_lowpass;
   detail::DerivativeFilter derivatives;
+
+  // Contact localisation (locator.hpp): per sub-model, the located body (kNone: use the
+  // configured contacts) and the located pure force at the base origin, base coordinates.
+  std::optional<ContactLocator> locator;
+  std::vector<BodyIndex> located_body;
+  std::vector<Vec6> located_wrench_base;
+  /// Cycle: runs the locator on sub-model s's residual when it is localised and its contacts
+  /// were solved (`solved`); sets located_body/located_wrench_base when a point is found and
+  /// the sub-model has a single configured contact.
+  void LocateContact(const detail::ContactSet& set, SubModelIndex s, const Vec6& residual,
+                     double t, bool solved, EstimatorOutput* out);
+  /// Cycle: tau_e of the located forces, walking each located body's path to the base.
+  void ProjectLocated(EstimatorOutput* out) const;
 
   // Offset calibration.
   bool calibrating = false;

@@ -25,6 +25,11 @@ constexpr Entry<SubModelHealth> kSubModelHealth[] = {
 constexpr Entry<ContactKind> kContactKind[] = {{ContactKind::kWrench, "wrench"},
                                                {ContactKind::kForce, "force"},
                                                {ContactKind::kForceDirection, "force_direction"}};
+constexpr Entry<LocationStatus> kLocationStatus[] = {
+    {LocationStatus::kNoForce, "none"},
+    {LocationStatus::kLocated, "located"},
+    {LocationStatus::kAmbiguous, "ambiguous"},
+    {LocationStatus::kNotPoint, "not_point"}};
 constexpr Entry<ControlMode> kControlMode[] = {{ControlMode::kOff, "off"},
                                                {ControlMode::kTorque, "torque"},
                                                {ControlMode::kImpedance, "impedance"}};
@@ -69,6 +74,10 @@ const char* WireName(ControlMode mode) { return NameIn<ControlMode>(kControlMode
 
 std::string_view ToString(SensorHealth health) { return WireName(health); }
 std::string_view ToString(SubModelHealth health) { return WireName(health); }
+const char* WireName(LocationStatus status) {
+  return NameIn<LocationStatus>(kLocationStatus, status);
+}
+std::string_view ToString(LocationStatus status) { return WireName(status); }
 std::string_view ToString(ContactKind kind) { return WireName(kind); }
 std::string_view ToString(ControlMode mode) { return WireName(mode); }
 

@@ -71,6 +71,21 @@ TEST(EstimatorAllocations, EstimateAndSetContactsNeverAllocate) {
                {"mixed", {"torso_yaw", "r_knee", "neck_roll"}}};
     modes.push_back({"per-limb view", o});
   }
+  {
+    // Contact localisation on every sub-model but the base's (random wrenches: mostly
+    // not_point, some located), with the per-limb view.
+    EstimatorOptions o = OptionsWithFrames(kFiveContacts);
+    o.localisation.surfaces = std::make_shared<const LinkSurfaces>(
+        LoadLinkSurfaces(model, resolver::ResolveRobotModel("iCubGenova04")));
+    for (const char* frame : {"l_hand", "r_hand", "l_sole", "r_sole"}) {
+      o.localisation.sub_models.push_back(
+          model.submodels()[static_cast<std::size_t>(model.SubModelOfFrame(model.FrameIndexOf(frame)))]
+              .name);
+    }
+    o.localisation.consistency_tolerance = 1e9;  // every line is cast
+    o.limbs = {{"left_arm", {"l_shoulder_pitch", "l_elbow", "l_wrist_yaw"}}};
+    modes.push_back({"contact localisation", o});
+  }
   for (Mode& mode : modes) {
     SCOPED_TRACE(mode.name);
     Estimator estimator(model, mode.options);
@@ -114,7 +129,8 @@ TEST(EstimatorAllocations, EstimateAndSetContactsNeverAllocate) {
     EXPECT_EQ(s7, Status::kIllPosed);
     EXPECT_EQ(s8, Status::kOk);
     // And the last estimate is still right (input derivatives only: the filter was reset).
-    if (mode.options.derivatives == DerivativeSource::kInput) {
+    // (Not with localisation: these random wrenches are no point forces.)
+    if (mode.options.derivatives == DerivativeSource::kInput && !mode.options.localisation.surfaces) {
       ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
       EXPECT_LT(MaxAbs(out.joint_torques - truth.tau), 1e-9);
     }

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "wbe/core/dynamics.hpp"
+#include "wbe/core/locator.hpp"
 #include "wbe/core/model.hpp"
 
 namespace wbe::core {
@@ -89,6 +90,9 @@ struct EstimatorOptions {
   /// A joint may belong to at most one limb; an unknown joint, a repeated joint or a repeated
   /// or empty limb name is a setup error naming the limb and the joint.
   std::vector<LimbSpec> limbs;
+  /// Contact localisation (locator.hpp, docs/localisation.md); off while `surfaces` is null.
+  /// A located sub-model's tau_e and joint torques use a pure force at the located point.
+  LocalisationOptions localisation;
 };
 
 /// One sample, sized from the model by MakeInput (setup).
@@ -152,6 +156,9 @@ struct EstimatorOutput {
   VecX dq, ddq;  ///< nq: the joint velocities and accelerations used (input or estimated)
   /// Per EstimatorOptions::limbs, same order; zeros and invalid when the sample is rejected.
   std::vector<LimbOutput> limbs;
+  /// Per localised sub-model (ContactLocator::sub_models() order): where it is touched.
+  /// kNone entries carry nothing. Sized by MakeOutput; empty when localisation is off.
+  std::vector<LocatedContact> located;
 };
 
 class EstimatorError : public std::runtime_error {
@@ -216,6 +223,8 @@ class Estimator {
 
   [[nodiscard]] const Model& model() const { return *model_; }
   [[nodiscard]] const EstimatorOptions& options() const { return options_; }
+  /// The contact locator, or nullptr when localisation is off.
+  [[nodiscard]] const ContactLocator* locator() const;
 
  private:
   const Model* model_;

@@ -22,6 +22,8 @@ const char* WireName(SensorHealth health);
 const char* WireName(SubModelHealth health);
 /// wrench, force, force_direction.
 const char* WireName(ContactKind kind);
+/// none, located, ambiguous, not_point.
+const char* WireName(LocationStatus status);
 /// off, torque, impedance.
 const char* WireName(ControlMode mode);
 

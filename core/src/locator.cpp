@@ -1,0 +1,284 @@
+// The contact locator (docs/localisation.md): setup of the per-sub-model plan, and the cycle:
+// line of action from the residual, consistency test, first entry per link, the rule.
+
+#include "wbe/core/locator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace wbe::core {
+
+void ThresholdsFromNoise(double force_stddev, double moment_stddev, double lever,
+                         LocalisationOptions* options) {
+  options->min_force = std::max(0.5, 10.0 * force_stddev);
+  options->consistency_tolerance = 0.01 + 5.0 * (moment_stddev + lever * force_stddev);
+}
+
+ContactLocator::ContactLocator(const Model& model, const LocalisationOptions& options)
+    : model_(&model), options_(options) {
+  const auto& subs = model.submodels();
+  slot_of_.assign(subs.size(), -1);
+  if (!options.surfaces) {
+    throw LocatorError("estimator.localisation: no collision surfaces were loaded");
+  }
+  std::string names;
+  for (const SubModel& sm : subs) {
+    names += (names.empty() ? "" : ", ") + sm.name;
+  }
+  for (const std::string& name : options.sub_models) {
+    const auto it = std::find_if(subs.begin(), subs.end(),
+                                 [&](const SubModel& sm) { return sm.name == name; });
+    if (it == subs.end()) {
+      throw LocatorError("estimator.localisation: unknown sub-model '" + name +
+                         "'; the sub-models of " + model.source() + " are: " + names);
+    }
+    const auto s = static_cast<SubModelIndex>(it - subs.begin());
+    if (std::find(sub_models_.begin(), sub_models_.end(), s) != sub_models_.end()) {
+      throw LocatorError("estimator.localisation: sub-model '" + name + "' is listed twice");
+    }
+    sub_models_.push_back(s);
+  }
+  std::sort(sub_models_.begin(), sub_models_.end());
+  const LinkSurfaces& surfaces = *options.surfaces;
+  for (SubModelIndex s : sub_models_) {
+    Slot slot;
+    slot.sub_model = s;
+    for (BodyIndex b : subs[static_cast<std::size_t>(s)].bodies) {
+      std::vector<int> on_body;
+      for (std::size_t i = 0; i < surfaces.links.size(); ++i) {
+        if (surfaces.links[i].body == b && surfaces.links[i].triangles() > 0) {
+          on_body.push_back(static_cast<int>(i));
+        }
+      }
+      if (!on_body.empty()) {
+        slot.bodies.push_back(b);
+        slot.surfaces.push_back(std::move(on_body));
+      }
+    }
+    if (slot.bodies.empty()) {
+      throw LocatorError("estimator.localisation: sub-model '" +
+                         subs[static_cast<std::size_t>(s)].name +
+                         "' has no link with collision geometry");
+    }
+    slot_of_[static_cast<std::size_t>(s)] = static_cast<int>(slots_.size());
+    slots_.push_back(std::move(slot));
+  }
+}
+
+int ContactLocator::SlotOf(SubModelIndex s) const {
+  return s >= 0 && static_cast<std::size_t>(s) < slot_of_.size()
+             ? slot_of_[static_cast<std::size_t>(s)]
+             : -1;
+}
+
+void ContactLocator::Reset() {
+  for (Slot& slot : slots_) {
+    slot.has_last = false;
+  }
+}
+
+namespace {
+
+/// Slab test of the infinite line p0 + t d against a box; the t interval when it hits.
+[[gnu::always_inline]] inline bool LineBox(const Vec3& p0, const Vec3& inv_d, const Vec3& lo,
+                                           const Vec3& hi, double* t_near) {
+  double t0 = -std::numeric_limits<double>::infinity();
+  double t1 = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    double a = (lo[k] - p0[k]) * inv_d[k];
+    double b = (hi[k] - p0[k]) * inv_d[k];
+    if (std::isnan(a) || std::isnan(b)) {  // d[k] == 0 and p0 on a slab plane
+      a = -std::numeric_limits<double>::infinity();
+      b = std::numeric_limits<double>::infinity();
+    }
+    if (a > b) {
+      std::swap(a, b);
+    }
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  *t_near = t0;
+  return t0 <= t1;
+}
+
+}  // namespace
+
+bool FirstEntry(const LinkSurface& surface, const Vec3& p0, const Vec3& d, double* t_entry,
+                double* cos_entry) {
+  if (surface.nodes.empty()) {
+    return false;
+  }
+  const Vec3 inv_d = d.cwiseInverse();
+  double best = std::numeric_limits<double>::infinity();
+  double best_cos = 0.0;
+  std::array<int, 64> stack{};
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const LinkSurface::Node& node = surface.nodes[static_cast<std::size_t>(stack[--top])];
+    double t_near = 0.0;
+    if (!LineBox(p0, inv_d, node.min, node.max, &t_near) || t_near > best) {
+      continue;
+    }
+    if (node.count == 0) {
+      if (top + 2 > static_cast<int>(stack.size())) {
+        continue;  // deeper than any tree built from 2^60 triangles
+      }
+      stack[top++] = node.first + 1;
+      stack[top++] = node.first;
+      continue;
+    }
+    for (int i = node.first; i < node.first + node.count; ++i) {
+      const int tri = surface.order[static_cast<std::size_t>(i)];
+      const Vec3& n = surface.normals[static_cast<std::size_t>(tri)];
+      if (!(n.dot(d) < 0.0)) {
+        continue;  // an exit (or degenerate): the force would pull
+      }
+      // Moller-Trumbore on the infinite line.
+      const Vec3& a = surface.vertices[static_cast<std::size_t>(3 * tri)];
+      const Vec3 e1 = surface.vertices[static_cast<std::size_t>(3 * tri + 1)] - a;
+      const Vec3 e2 = surface.vertices[static_cast<std::size_t>(3 * tri + 2)] - a;
+      const Vec3 pv = d.cross(e2);
+      const double det = e1.dot(pv);
+      if (std::abs(det) < 1e-18) {
+        continue;
+      }
+      const double inv = 1.0 / det;
+      const Vec3 tv = p0 - a;
+      const double u = tv.dot(pv) * inv;
+      if (u < 0.0 || u > 1.0) {
+        continue;
+      }
+      const Vec3 qv = tv.cross(e1);
+      const double v = d.dot(qv) * inv;
+      if (v < 0.0 || u + v > 1.0) {
+        continue;
+      }
+      const double t = e2.dot(qv) * inv;
+      if (t < best) {
+        best = t;
+        best_cos = -n.dot(d);
+      }
+    }
+  }
+  if (best == std::numeric_limits<double>::infinity()) {
+    return false;
+  }
+  *t_entry = best;
+  if (cos_entry != nullptr) {
+    *cos_entry = best_cos;
+  }
+  return true;
+}
+
+void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residual_base,
+                            double t, LocatedContact* out) {
+  Slot& slot = slots_[static_cast<std::size_t>(slot_index)];
+  out->sub_model = slot.sub_model;
+  out->candidate_count = 0;
+  out->link = kNone;
+  out->body = kNone;
+  const Vec3 f = residual_base.head<3>();
+  const Vec3 m = residual_base.tail<3>();
+  const double fn = f.norm();
+  out->force_base = f;
+  out->moment_error = fn > 0.0 ? std::abs(m.dot(f)) / fn : 0.0;
+  if (!(fn >= options_.min_force)) {
+    out->status = LocationStatus::kNoForce;
+    return;
+  }
+  if (!(out->moment_error <= options_.consistency_tolerance)) {
+    out->status = LocationStatus::kNotPoint;
+    return;
+  }
+  // The line of action in base coordinates: the point nearest the base origin, direction f.
+  const Vec3 d = f / fn;
+  const Vec3 p0 = f.cross(m) / (fn * fn);
+  const LinkSurfaces& surfaces = *options_.surfaces;
+  // Every link the line enters, with the parameter along the line of its first entry.
+  std::array<double, kMaxCandidates> cand_t{};
+  std::array<BodyIndex, kMaxCandidates> cand_body{};
+  std::array<Vec3, kMaxCandidates> cand_point{};  // body frame
+  std::array<double, kMaxCandidates> cand_cos{};  // -d . n at the entry
+  const double min_cos = std::cos(options_.friction_angle_deg * 3.14159265358979323846 / 180.0);
+  int count = 0;
+  for (std::size_t k = 0; k < slot.bodies.size(); ++k) {
+    const BodyIndex b = slot.bodies[k];
+    const Transform& X = data.X_base_body[static_cast<std::size_t>(b)];
+    const Vec3 p0_b = X.R.transpose() * (p0 - X.p);
+    const Vec3 d_b = X.R.transpose() * d;
+    for (int si : slot.surfaces[k]) {
+      const LinkSurface& s = surfaces.links[static_cast<std::size_t>(si)];
+      double te = 0.0;
+      double ce = 0.0;
+      if (!FirstEntry(s, p0_b, d_b, &te, &ce) || ce < min_cos) {
+        continue;  // no entry, or one outside the friction cone
+      }
+      // Keep the candidates sorted by te (the first entry along the force first).
+      int at = std::min(count, kMaxCandidates - 1);
+      if (count == kMaxCandidates && te >= cand_t[static_cast<std::size_t>(at)]) {
+        continue;
+      }
+      while (at > 0 && cand_t[static_cast<std::size_t>(at - 1)] > te) {
+        cand_t[static_cast<std::size_t>(at)] = cand_t[static_cast<std::size_t>(at - 1)];
+        cand_body[static_cast<std::size_t>(at)] = cand_body[static_cast<std::size_t>(at - 1)];
+        cand_point[static_cast<std::size_t>(at)] = cand_point[static_cast<std::size_t>(at - 1)];
+        cand_cos[static_cast<std::size_t>(at)] = cand_cos[static_cast<std::size_t>(at - 1)];
+        out->candidates[static_cast<std::size_t>(at)] =
+            out->candidates[static_cast<std::size_t>(at - 1)];
+        --at;
+      }
+      cand_t[static_cast<std::size_t>(at)] = te;
+      cand_body[static_cast<std::size_t>(at)] = b;
+      cand_point[static_cast<std::size_t>(at)] = p0_b + te * d_b;
+      cand_cos[static_cast<std::size_t>(at)] = ce;
+      out->candidates[static_cast<std::size_t>(at)] = s.frame;
+      count = std::min(count + 1, kMaxCandidates);
+    }
+  }
+  if (count == 0) {
+    out->status = LocationStatus::kNotPoint;
+    return;
+  }
+  // The rule: the candidate nearest the point located within the last `memory` seconds, else
+  // the most head-on entry (the force nearest the inward normal).
+  int chosen = 0;
+  for (int i = 1; i < count; ++i) {
+    if (cand_cos[static_cast<std::size_t>(i)] > cand_cos[static_cast<std::size_t>(chosen)]) {
+      chosen = i;
+    }
+  }
+  if (count > 1 && slot.has_last && t - slot.last_t <= options_.memory && t >= slot.last_t) {
+    const Transform& Xl = data.X_base_body[static_cast<std::size_t>(slot.last_body)];
+    const Vec3 last = Xl.Apply(slot.last_point_body);
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < count; ++i) {
+      const Transform& X = data.X_base_body[static_cast<std::size_t>(cand_body[i])];
+      const double dist = (X.Apply(cand_point[static_cast<std::size_t>(i)]) - last).norm();
+      if (dist < best) {
+        best = dist;
+        chosen = i;
+      }
+    }
+  }
+  std::swap(out->candidates[0], out->candidates[static_cast<std::size_t>(chosen)]);
+  const FrameIndex link = out->candidates[0];
+  const BodyIndex body = cand_body[static_cast<std::size_t>(chosen)];
+  const Vec3 p_body = cand_point[static_cast<std::size_t>(chosen)];
+  const Frame& fr = model_->frames()[static_cast<std::size_t>(link)];
+  const Transform& X = data.X_base_body[static_cast<std::size_t>(body)];
+  out->status = count > 1 ? LocationStatus::kAmbiguous : LocationStatus::kLocated;
+  out->candidate_count = count;
+  out->link = link;
+  out->body = body;
+  out->point = fr.X_body_frame.R.transpose() * (p_body - fr.X_body_frame.p);
+  out->force = fr.X_body_frame.R.transpose() * (X.R.transpose() * f);
+  out->point_base = X.Apply(p_body);
+  slot.has_last = true;
+  slot.last_t = t;
+  slot.last_body = body;
+  slot.last_point_body = p_body;
+}
+
+}  // namespace wbe::core

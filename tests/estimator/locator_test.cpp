@@ -1,0 +1,415 @@
+// The contact locator (core/src/locator.cpp, link_surfaces.cpp): closed-form intersections
+// with a box, a cylinder and a scaled STL mesh of a small URDF; the statuses and the rule;
+// bad input (missing and unreadable meshes, links without geometry); and the iCub forearm with
+// a synthetic residual through the Estimator, against RNEA truth.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "estimator_test_util.hpp"
+#include "wbe/core/locator.hpp"
+#include "wbe/core/mesh.hpp"
+
+namespace wbe::core::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir() {
+  const fs::path dir = fs::temp_directory_path() / ("wbe_locator_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+/// A binary STL of an axis-aligned cube of edge `edge` centred at the origin (file units),
+/// wound outward.
+void WriteCubeStl(const fs::path& file, float edge) {
+  const float h = edge / 2;
+  // 8 corners, 12 triangles, counter-clockwise from outside.
+  const float c[8][3] = {{-h, -h, -h}, {h, -h, -h}, {h, h, -h}, {-h, h, -h},
+                         {-h, -h, h},  {h, -h, h},  {h, h, h},  {-h, h, h}};
+  const int tris[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                           {2, 3, 7}, {2, 7, 6}, {1, 2, 6}, {1, 6, 5}, {0, 4, 7}, {0, 7, 3}};
+  std::string bytes(80, ' ');
+  const std::uint32_t n = 12;
+  bytes.append(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& t : tris) {
+    const float normal[3] = {0, 0, 0};
+    bytes.append(reinterpret_cast<const char*>(normal), 12);
+    for (int v : t) {
+      bytes.append(reinterpret_cast<const char*>(c[v]), 12);
+    }
+    bytes.append(2, '\0');
+  }
+  std::ofstream(file, std::ios::binary) << bytes;
+}
+
+constexpr const char* kInertial =
+    "<inertial><mass value=\"1.0\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" "
+    "iyz=\"0\" izz=\"0.01\"/></inertial>";
+
+/// A two-link arm: `base` with a box (offset origin), `arm` with a cylinder, `tool` (fixed to
+/// arm) with a cube mesh in mm scaled by 0.001, and `tag` with no collision.
+std::string ArmUrdf(const std::string& mesh_uri) {
+  std::string x = "<?xml version=\"1.0\"?><robot name=\"arm\">";
+  x += std::string("<link name=\"base\">") + kInertial +
+       "<collision><origin xyz=\"0 0 -0.1\" rpy=\"0 0 0\"/><geometry><box size=\"0.2 0.4 "
+       "0.2\"/></geometry></collision></link>";
+  x += std::string("<link name=\"arm\">") + kInertial +
+       "<collision><origin xyz=\"0 0 0.25\" rpy=\"0 0 0\"/><geometry><cylinder radius=\"0.05\" "
+       "length=\"0.5\"/></geometry></collision></link>";
+  x += std::string("<link name=\"tool\">") + kInertial +
+       "<collision><origin xyz=\"0 0 0\" rpy=\"0 0 1.5707963267948966\"/><geometry><mesh "
+       "filename=\"" +
+       mesh_uri + "\" scale=\"0.001 0.001 0.001\"/></geometry></collision></link>";
+  x += "<link name=\"tag\"/>";
+  x += "<joint name=\"shoulder\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/>"
+       "<origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/><axis xyz=\"0 1 0\"/>"
+       "<limit lower=\"-2\" upper=\"2\" effort=\"10\" velocity=\"1\"/></joint>";
+  x += "<joint name=\"tool_joint\" type=\"fixed\"><parent link=\"arm\"/><child link=\"tool\"/>"
+       "<origin xyz=\"0 0 0.6\" rpy=\"0 0 0\"/></joint>";
+  x += "<joint name=\"tag_joint\" type=\"fixed\"><parent link=\"arm\"/><child link=\"tag\"/>"
+       "<origin xyz=\"0 0 0.3\" rpy=\"0 0 0\"/></joint>";
+  return x + "</robot>";
+}
+
+struct Arm {
+  fs::path dir;
+  fs::path urdf;
+  std::unique_ptr<Model> model;
+};
+
+Arm MakeArm(const std::string& tag, const std::string& mesh_uri = "cube.stl",
+            bool write_mesh = true) {
+  Arm a;
+  a.dir = TempDir() / tag;
+  fs::create_directories(a.dir);
+  if (write_mesh) {
+    WriteCubeStl(a.dir / "cube.stl", 100.0F);  // 100 mm -> 0.1 m
+  }
+  a.urdf = a.dir / "arm.urdf";
+  std::ofstream(a.urdf) << ArmUrdf(mesh_uri);
+  a.model = std::make_unique<Model>(Model::FromUrdfFile(a.urdf));
+  return a;
+}
+
+std::string MeshErrorOf(const Model& model, const fs::path& urdf) {
+  try {
+    (void)LoadLinkSurfaces(model, urdf);
+  } catch (const MeshError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+const LinkSurface& SurfaceOf(const LinkSurfaces& s, const Model& m, const std::string& link) {
+  const int i = s.surface_of_frame[static_cast<std::size_t>(m.FrameIndexOf(link))];
+  EXPECT_GE(i, 0) << link;
+  return s.links[static_cast<std::size_t>(i)];
+}
+
+/// FirstEntry with the line given in the surface's link frame (a body frame has the joint
+/// axis as z, so it may be rotated from the link frame).
+bool EntryInLink(const LinkSurface& s, const Vec3& p_link, const Vec3& d_link, double* t) {
+  return FirstEntry(s, s.X_body_link.Apply(p_link), s.X_body_link.R * d_link, t);
+}
+
+TEST(LinkSurfaces, BoxCylinderAndScaledMeshInBodyFrames) {
+  const Arm arm = MakeArm("shapes");
+  const LinkSurfaces s = LoadLinkSurfaces(*arm.model, arm.urdf);
+  ASSERT_EQ(s.links.size(), 3U);
+  EXPECT_EQ(s.without_geometry, std::vector<std::string>{"tag"});
+  // Box: 0.2 x 0.4 x 0.2 centred at z = -0.1 in base. A line along -x at (y, z) = (0.1, -0.05)
+  // enters at x = +0.1: with p0 = (1, 0.1, -0.05), t = 0.9.
+  double t = 0.0;
+  const LinkSurface& box = SurfaceOf(s, *arm.model, "base");
+  ASSERT_TRUE(EntryInLink(box, Vec3(1.0, 0.1, -0.05), -Vec3::UnitX(), &t));
+  EXPECT_NEAR(t, 0.9, 1e-12);
+  // From the other side, and along +z from below: enters at z = -0.2.
+  ASSERT_TRUE(EntryInLink(box, Vec3(-1.0, 0.1, -0.05), Vec3::UnitX(), &t));
+  EXPECT_NEAR(t, 0.9, 1e-12);
+  ASSERT_TRUE(EntryInLink(box, Vec3(0.05, 0.15, 0.0), Vec3::UnitZ(), &t));
+  EXPECT_NEAR(t, -0.2, 1e-12);
+  EXPECT_FALSE(EntryInLink(box, Vec3(0.0, 0.3, 0.0), Vec3::UnitX(), &t));  // passes beside it
+  // Cylinder r = 0.05 along the arm's z over [0, 0.5], in the arm's link frame: a line along -x
+  // at y = 0.03 enters at x = sqrt(r^2 - y^2) = 0.04 (the 32-gon: within r (1 - cos(pi/32))).
+  const LinkSurface& cyl = SurfaceOf(s, *arm.model, "arm");
+  ASSERT_TRUE(EntryInLink(cyl, Vec3(1.0, 0.03, 0.2), -Vec3::UnitX(), &t));
+  // (the chord's error along x is the radial one over cos(asin(0.6)) = 0.8)
+  EXPECT_NEAR(1.0 - t, 0.04, 0.05 * (1.0 - std::cos(M_PI / 32)) / 0.8 + 1e-12);
+  // The top cap (z = 0.5), from above.
+  ASSERT_TRUE(EntryInLink(cyl, Vec3(0.01, 0.01, 1.0), -Vec3::UnitZ(), &t));
+  EXPECT_NEAR(t, 0.5, 1e-12);
+  // The tool's cube: 0.1 m (scaled from mm), at its link's origin (tool is merged into arm's
+  // body), rotated about z: still the same cube. Entry along -z from above at z = 0.05.
+  const LinkSurface& tool = SurfaceOf(s, *arm.model, "tool");
+  EXPECT_EQ(tool.body, cyl.body);
+  ASSERT_EQ(tool.files.size(), 1U);
+  ASSERT_TRUE(EntryInLink(tool, Vec3(0.02, -0.03, 1.0), -Vec3::UnitZ(), &t));
+  EXPECT_NEAR(t, 0.95, 1e-6);  // floats in the file
+  ASSERT_TRUE(EntryInLink(tool, Vec3(0.02, 1.0, 0.01), -Vec3::UnitY(), &t));
+  EXPECT_NEAR(t, 0.95, 1e-6);
+}
+
+TEST(LinkSurfaces, MissingOrUnreadableMeshNamesLinkAndFile) {
+  const Arm missing = MakeArm("missing", "nowhere/cube.stl", false);
+  const std::string e1 = MeshErrorOf(*missing.model, missing.urdf);
+  EXPECT_NE(e1.find("link 'tool'"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("nowhere/cube.stl"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("arm.urdf"), std::string::npos) << e1;
+
+  const Arm garbage = MakeArm("garbage", "cube.stl", false);
+  std::ofstream(garbage.dir / "cube.stl")
+      << "solid cube\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 0\n      vertex 1 0 0\n"
+         "      vertex 0 1 0\n    endloop\n  endfacet\nendsolid cube\n";
+  const std::string e2 = MeshErrorOf(*garbage.model, garbage.urdf);
+  EXPECT_NE(e2.find("link 'tool'"), std::string::npos) << e2;
+  EXPECT_NE(e2.find((garbage.dir / "cube.stl").string()), std::string::npos) << e2;
+  EXPECT_NE(e2.find("ASCII"), std::string::npos) << e2;
+}
+
+/// The residual of a pure force f (base coordinates) at point p (base coordinates), about the
+/// base origin.
+Vec6 ForceAt(const Vec3& p, const Vec3& f) {
+  Vec6 w;
+  w << f, p.cross(f);
+  return w;
+}
+
+TEST(ContactLocator, StatusesAndTheRule) {
+  const Arm arm = MakeArm("rule");
+  const Model& model = *arm.model;
+  LocalisationOptions options;
+  options.surfaces = std::make_shared<const LinkSurfaces>(LoadLinkSurfaces(model, arm.urdf));
+  options.sub_models = {model.submodels()[0].name};
+  options.min_force = 1.0;
+  options.consistency_tolerance = 0.01;
+  ContactLocator locator(model, options);
+  Data data(model);
+  VecX q = VecX::Zero(model.nq());
+  q[0] = 0.4;  // the arm tilted about y
+  ASSERT_EQ(ForwardKinematics(model, &data, q), Status::kOk);
+  const Transform X_arm = FramePose(model, data, model.FrameIndexOf("arm"));  // link frame
+  LocatedContact out;
+
+  // A push on the cylinder's side, along the arm's -x at height 0.2: located on `arm`.
+  const Vec3 p_arm(0.05, 0.0, 0.2);
+  const Vec3 f = X_arm.R * Vec3(-8.0, 0.0, 0.0);
+  locator.Locate(0, data, ForceAt(X_arm.Apply(p_arm), f), 0.0, &out);
+  ASSERT_EQ(out.status, LocationStatus::kLocated);
+  EXPECT_EQ(out.link, model.FrameIndexOf("arm"));
+  EXPECT_LT((out.point - p_arm).norm(), 1e-9);
+  EXPECT_LT((out.force - Vec3(-8.0, 0.0, 0.0)).norm(), 1e-9);
+  EXPECT_LT((out.point_base - X_arm.Apply(p_arm)).norm(), 1e-9);
+  EXPECT_EQ(out.candidate_count, 1);
+
+  // Below the minimum force: none. A moment about the line: not a point.
+  locator.Locate(0, data, ForceAt(X_arm.Apply(p_arm), 0.5 * f.normalized()), 0.0, &out);
+  EXPECT_EQ(out.status, LocationStatus::kNoForce);
+  Vec6 twisted = ForceAt(X_arm.Apply(p_arm), f);
+  twisted.tail<3>() += 0.05 * f.normalized();
+  locator.Locate(0, data, twisted, 0.0, &out);
+  EXPECT_EQ(out.status, LocationStatus::kNotPoint);
+  EXPECT_NEAR(out.moment_error, 0.05, 1e-12);
+  // A line that misses every surface: not a point.
+  locator.Locate(0, data, ForceAt(X_arm.Apply(Vec3(0.5, 0.5, 0.2)), f), 0.0, &out);
+  EXPECT_EQ(out.status, LocationStatus::kNotPoint);
+
+  // A push down the arm's axis from above: the line enters the tool's cube (top, z = 0.65),
+  // the cylinder's top cap (z = 0.5) and the base's box. Ambiguous; all head-on, so the first
+  // entry (the tool) is chosen when no recent point is remembered...
+  const Vec3 down = X_arm.R * Vec3(0.0, 0.0, -10.0);
+  const Vec3 on_top = X_arm.Apply(Vec3(0.01, 0.01, 0.65));
+  locator.Reset();
+  locator.Locate(0, data, ForceAt(on_top, down), 1.0, &out);
+  ASSERT_EQ(out.status, LocationStatus::kAmbiguous);
+  ASSERT_EQ(out.candidate_count, 3);
+  EXPECT_EQ(out.candidates[0], model.FrameIndexOf("tool"));
+  EXPECT_EQ(out.candidates[1], model.FrameIndexOf("arm"));
+  EXPECT_EQ(out.candidates[2], model.FrameIndexOf("base"));
+  EXPECT_NEAR(out.point_base.dot(X_arm.R.col(2)) - X_arm.p.dot(X_arm.R.col(2)), 0.65, 1e-6);
+  // ...and the candidate nearest the last located point when one is recent: first a located
+  // push at the cylinder's top edge region, then the ambiguous one.
+  locator.Locate(0, data, ForceAt(X_arm.Apply(Vec3(0.05, 0.01, 0.49)), f), 2.0, &out);
+  ASSERT_EQ(out.status, LocationStatus::kLocated);
+  locator.Locate(0, data, ForceAt(on_top, down), 2.1, &out);
+  ASSERT_EQ(out.status, LocationStatus::kAmbiguous);
+  EXPECT_EQ(out.candidates[0], model.FrameIndexOf("arm"));
+  EXPECT_NEAR(out.point.z(), 0.5, 1e-9);
+  // Past the memory, the first entry again.
+  locator.Locate(0, data, ForceAt(on_top, down), 3.0, &out);
+  EXPECT_EQ(out.candidates[0], model.FrameIndexOf("tool"));
+}
+
+TEST(ContactLocator, SetupErrors) {
+  const Arm arm = MakeArm("setup");
+  LocalisationOptions options;
+  EXPECT_THROW(ContactLocator(*arm.model, options), LocatorError);  // no surfaces
+  options.surfaces = std::make_shared<const LinkSurfaces>(LoadLinkSurfaces(*arm.model, arm.urdf));
+  options.sub_models = {"no_such_piece"};
+  try {
+    ContactLocator locator(*arm.model, options);
+    ADD_FAILURE() << "accepted an unknown sub-model";
+  } catch (const LocatorError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_piece"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find(arm.model->submodels()[0].name), std::string::npos);
+  }
+  options.sub_models = {arm.model->submodels()[0].name, arm.model->submodels()[0].name};
+  EXPECT_THROW(ContactLocator(*arm.model, options), LocatorError);
+}
+
+// --- The iCub -------------------------------------------------------------------------------
+
+const LinkSurfaces& IcubSurfaces() {
+  static const LinkSurfaces surfaces =
+      LoadLinkSurfaces(Icub(4), resolver::ResolveRobotModel("iCubGenova04"));
+  return surfaces;
+}
+
+std::string SubModelOf(const Model& model, const std::string& frame) {
+  return model.submodels()[static_cast<std::size_t>(model.SubModelOfFrame(model.FrameIndexOf(frame)))]
+      .name;
+}
+
+TEST(ContactLocator, IcubSurfacesLoadAndListLinksWithoutGeometry) {
+  const Model& model = Icub(4);
+  const LinkSurfaces& s = IcubSurfaces();
+  EXPECT_GT(s.links.size(), 30U);
+  for (const char* link : {"l_forearm", "r_forearm", "l_upper_arm", "l_lower_leg", "chest",
+                           "l_hand", "root_link", "head"}) {
+    const int i = s.surface_of_frame[static_cast<std::size_t>(model.FrameIndexOf(link))];
+    ASSERT_GE(i, 0) << link;
+    EXPECT_GT(s.links[static_cast<std::size_t>(i)].triangles(), 10) << link;
+  }
+  // Massless frames have no geometry and are listed.
+  EXPECT_NE(std::find(s.without_geometry.begin(), s.without_geometry.end(), "l_sole"),
+            s.without_geometry.end());
+}
+
+/// A forearm poke: a point on the forearm's mesh (a triangle's centroid), a force of 5-20 N
+/// within 30 degrees of the inward normal; the residual synthesised with RNEA through the
+/// sensors. Returns false when the triangle is not the first entry of its line (then a real
+/// pusher could not reach it: not a valid poke).
+TEST(ContactLocator, IcubForearmPokesThroughTheEstimator) {
+  const Model& model = Icub(4);
+  const std::string left_arm = SubModelOf(model, "l_forearm");
+  EstimatorOptions options = OptionsWithFrames(kFiveContacts);
+  EstimatorOptions fixed_frames = options;
+  options.localisation.surfaces = std::shared_ptr<const LinkSurfaces>(&IcubSurfaces(), [](auto*) {});
+  options.localisation.sub_models = {left_arm};
+  Estimator estimator(model, options);
+  Estimator fixed(model, fixed_frames);
+  ASSERT_NE(estimator.locator(), nullptr);
+  EstimatorInput in = estimator.MakeInput();
+  EstimatorOutput out = estimator.MakeOutput();
+  EstimatorOutput out_fixed = fixed.MakeOutput();
+  ASSERT_EQ(out.located.size(), 1U);
+  EXPECT_TRUE(out_fixed.located.empty());
+
+  const FrameIndex forearm = model.FrameIndexOf("l_forearm");
+  const LinkSurface& surface =
+      IcubSurfaces().links[static_cast<std::size_t>(IcubSurfaces().surface_of_frame[forearm])];
+  const JointIndex wrist = *model.FindJoint("l_wrist_pitch");
+  const JointIndex elbow = *model.FindJoint("l_elbow");
+  std::mt19937 rng(12);
+  std::uniform_int_distribution<int> pick(0, surface.triangles() - 1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int pokes = 0, on_link = 0, near = 0, among = 0;
+  double worst_fixed_wrist = 0.0;
+  for (int k = 0; k < 400 && pokes < 40; ++k) {
+    const int tri = pick(rng);
+    const Vec3 n = surface.normals[static_cast<std::size_t>(tri)];
+    if (n.isZero()) {
+      continue;
+    }
+    const Vec3 p_body = (surface.vertices[3 * tri] + surface.vertices[3 * tri + 1] +
+                         surface.vertices[3 * tri + 2]) / 3.0;
+    // Force: magnitude 5-20 N, within 30 deg of -n.
+    const Vec3 a = n.unitOrthogonal();
+    const Vec3 b = n.cross(a);
+    const double tilt = std::acos(1.0 - u(rng) * (1.0 - std::cos(M_PI / 6)));
+    const double az = 2.0 * M_PI * u(rng);
+    const Vec3 dir = -(std::cos(tilt) * n + std::sin(tilt) * (std::cos(az) * a + std::sin(az) * b));
+    const Vec3 f_body = (5.0 + 15.0 * u(rng)) * dir;
+    double te = 0.0;
+    // Only reachable points: the first entry of the poke's line into the forearm itself.
+    if (!FirstEntry(surface, p_body - dir, dir, &te) || std::abs(te - 1.0) > 1e-9) {
+      continue;
+    }
+    // Truth: RNEA with the poke as an external wrench at the forearm frame (its coordinates).
+    State state = RestingState(model);
+    const Frame& fr = model.frames()[static_cast<std::size_t>(forearm)];
+    const Vec3 p_link = fr.X_body_frame.Inverse().Apply(p_body);
+    const Vec3 f_link = fr.X_body_frame.R.transpose() * f_body;
+    Vec6 F;
+    F << f_link, p_link.cross(f_link);
+    Data data(model);
+    VecX tau(model.nq());
+    const std::vector<ExternalWrench> external = {{forearm, F}};
+    ASSERT_EQ(Rnea(model, &data, state.q, state.dq, state.ddq, state.base, external, tau),
+              Status::kOk);
+    std::vector<Vec6> readings(model.sensors().size());
+    for (std::size_t i = 0; i < readings.size(); ++i) {
+      ASSERT_EQ(SensorWrench(model, data, static_cast<SensorIndex>(i), &readings[i]), Status::kOk);
+    }
+    Mat6X J(6, model.nq());
+    ASSERT_EQ(FrameJacobian(model, data, forearm, JacobianFrame::kLocal, J), Status::kOk);
+    const VecX tau_e = J.transpose() * F;
+    FillInput(state, readings, &in);
+    ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
+    ASSERT_EQ(fixed.Estimate(in, &out_fixed), Status::kOk);
+    ++pokes;
+    const LocatedContact& lc = out.located[0];
+    if ((lc.status == LocationStatus::kLocated || lc.status == LocationStatus::kAmbiguous) &&
+        lc.link == forearm) {
+      ++on_link;
+      near += (lc.point - p_link).norm() < 1e-6 ? 1 : 0;
+      EXPECT_LT((lc.force - f_link).norm(), 1e-6);
+      // tau_e and joint torques of the whole arm as with the true contact.
+      EXPECT_LT(MaxAbs(out.external_joint_torques - tau_e), 1e-6);
+      EXPECT_LT(MaxAbs(out.joint_torques - tau), 1e-6);
+    }
+    for (int c = 0; c < lc.candidate_count; ++c) {
+      among += lc.candidates[static_cast<std::size_t>(c)] == forearm ? 1 : 0;
+    }
+    worst_fixed_wrist = std::max(worst_fixed_wrist,
+                                 std::abs(out_fixed.external_joint_torques[wrist] - tau_e[wrist]));
+    EXPECT_NEAR(out_fixed.external_joint_torques[elbow], tau_e[elbow], 1e-6);
+    estimator.ResetFilters();  // independent pokes: no memory between them
+  }
+  ASSERT_GE(pokes, 20);
+  // The straight resting arm makes many lines run along it through the elbow and the upper
+  // arm: those are ambiguous, and the truth is always among the candidates.
+  EXPECT_EQ(among, pokes);
+  EXPECT_GE(on_link, pokes * 3 / 4) << on_link << " of " << pokes;
+  EXPECT_EQ(near, on_link);
+  // The fixed frame (l_hand) puts a torque on the wrist that is not there.
+  EXPECT_GT(worst_fixed_wrist, 0.05);
+
+  // Nothing touches: none, and tau_e as the fixed-frame estimator's.
+  const State rest = RestingState(model);
+  const Truth quiet = MakeTruth(model, rest, WrenchContacts(model, {"root_link"}), rng);
+  FillInput(rest, quiet.readings, &in);
+  ASSERT_EQ(estimator.Estimate(in, &out), Status::kOk);
+  EXPECT_EQ(out.located[0].status, LocationStatus::kNoForce);
+}
+
+TEST(ContactLocator, UnknownSubModelIsAnEstimatorSetupError) {
+  EstimatorOptions options = OptionsWithFrames(kFiveContacts);
+  options.localisation.surfaces = std::shared_ptr<const LinkSurfaces>(&IcubSurfaces(), [](auto*) {});
+  options.localisation.sub_models = {"l_elbow_piece"};
+  const std::string e = ConstructionError(Icub(4), options);
+  EXPECT_NE(e.find("l_elbow_piece"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace wbe::core::test
