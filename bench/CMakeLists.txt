@@ -80,6 +80,7 @@ endif()
 # The estimator benchmark (owned with core/src/estimator.cpp).
 include(${CMAKE_CURRENT_SOURCE_DIR}/estimator.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/control.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/localisation.cmake)
 if(WBE_BUILD_SIM)
   include(${CMAKE_CURRENT_SOURCE_DIR}/sim.cmake)
 endif()

@@ -10,6 +10,7 @@ add_library(wbe_service
   replay_command.cpp
   replay_input.cpp
   replay_output.cpp
+  localisation_setup.cpp
   sim_command.cpp
   experiment.cpp
   experiment_identify.cpp

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "wbe/resolver/resolver.hpp"
+#include "wbe/core/mesh.hpp"
 #include "wbe/core/wire_names.hpp"
 #include "wbe/yaml/motors.hpp"
 #include "wbe/yaml/strict_yaml.hpp"
@@ -113,12 +114,40 @@ ContactConfig ReadContact(const Reader& reader, const YAML::Node& node,
   return contact;
 }
 
+void ReadLocalisation(const Reader& reader, const YAML::Node& node, const std::string& path,
+                      Config::Estimator::Localisation* loc) {
+  loc->where = reader.Where(node, path);
+  reader.ForEachKey(
+      node, path,
+      {"enabled", "sub_models", "force_noise", "moment_noise", "lever", "min_force",
+       "consistency_tolerance", "memory"},
+      [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
+        if (key == "enabled") {
+          loc->enabled = reader.Bool(value, key_path);
+        } else if (key == "sub_models") {
+          reader.Names(value, key_path, &loc->sub_models, &loc->sub_models_where);
+        } else if (key == "force_noise") {
+          loc->force_noise = reader.NumberAtLeast(value, key_path, 0.0, false);
+        } else if (key == "moment_noise") {
+          loc->moment_noise = reader.NumberAtLeast(value, key_path, 0.0, false);
+        } else if (key == "lever") {
+          loc->lever = reader.NumberAtLeast(value, key_path, 0.0, false);
+        } else if (key == "min_force") {
+          loc->min_force = reader.NumberAtLeast(value, key_path, 0.0, true);
+        } else if (key == "consistency_tolerance") {
+          loc->consistency_tolerance = reader.NumberAtLeast(value, key_path, 0.0, true);
+        } else if (key == "memory") {
+          loc->memory = reader.NumberAtLeast(value, key_path, 0.0, false);
+        }
+      });
+}
+
 void ReadEstimator(const Reader& reader, const YAML::Node& node, const std::string& path,
                    Config::Estimator* estimator) {
   reader.ForEachKey(
       node, path,
       {"contacts", "imu_frame", "derivatives", "derivative_cutoff_hz", "sample_period",
-       "stale_after"},
+       "stale_after", "localisation"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "contacts") {
           reader.ExpectSequence(value, key_path);
@@ -155,6 +184,8 @@ void ReadEstimator(const Reader& reader, const YAML::Node& node, const std::stri
           estimator->sample_period = reader.NumberAtLeast(value, key_path, 0.0, true);
         } else if (key == "stale_after") {
           estimator->stale_after = reader.NumberAtLeast(value, key_path, 0.0, true);
+        } else if (key == "localisation") {
+          ReadLocalisation(reader, value, key_path, &estimator->localisation);
         }
       });
 }
@@ -503,6 +534,43 @@ core::EstimatorOptions MakeEstimatorOptions(const Config& config, const core::Mo
   options.derivative_cutoff_hz = config.estimator.derivative_cutoff_hz;
   options.sample_period = config.estimator.sample_period;
   options.stale_after = config.estimator.stale_after;
+  if (config.estimator.localisation.enabled) {
+    options.localisation = MakeLocalisationOptions(config, model);
+  }
+  return options;
+}
+
+core::LocalisationOptions MakeLocalisationOptions(const Config& config, const core::Model& model) {
+  const Config::Estimator::Localisation& loc = config.estimator.localisation;
+  core::LocalisationOptions options;
+  core::ThresholdsFromNoise(loc.force_noise, loc.moment_noise, loc.lever, &options);
+  options.min_force = loc.min_force.value_or(options.min_force);
+  options.consistency_tolerance = loc.consistency_tolerance.value_or(options.consistency_tolerance);
+  options.memory = loc.memory;
+  options.sub_models = loc.sub_models;
+  if (loc.sub_models.empty()) {
+    throw ConfigError(loc.where.Describe() +
+                      ": enabled, but sub_models names no sub-model to localise");
+  }
+  const auto& subs = model.submodels();
+  for (std::size_t i = 0; i < loc.sub_models.size(); ++i) {
+    if (std::none_of(subs.begin(), subs.end(),
+                     [&](const core::SubModel& sm) { return sm.name == loc.sub_models[i]; })) {
+      std::string names;
+      for (const core::SubModel& sm : subs) {
+        names += (names.empty() ? "" : ", ") + sm.name;
+      }
+      throw ConfigError(loc.sub_models_where[i].Describe() + ": '" + loc.sub_models[i] +
+                        "' is not a sub-model of " + model.source() + " (they are: " + names +
+                        ")");
+    }
+  }
+  try {
+    options.surfaces = std::make_shared<const core::LinkSurfaces>(
+        core::LoadLinkSurfaces(model, model.source()));
+  } catch (const core::MeshError& e) {
+    throw ConfigError(loc.where.Describe() + ": " + e.what());
+  }
   return options;
 }
 

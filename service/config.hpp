@@ -110,6 +110,19 @@ struct Config {
     double derivative_cutoff_hz = 50.0;
     double sample_period = 0.001;  ///< [s]
     double stale_after = 0.005;    ///< [s]
+    /// estimator.localisation (docs/localisation.md): contact localisation, off by default.
+    struct Localisation {
+      bool enabled = false;
+      std::vector<std::string> sub_models;  ///< by sub-model name (model-info lists them)
+      std::vector<ConfigLocation> sub_models_where;
+      double force_noise = 0.0;   ///< [N] per-axis F/T force noise (standard deviation)
+      double moment_noise = 0.0;  ///< [N m] per-axis F/T moment noise
+      double lever = 0.6;         ///< [m] largest sensor-to-surface distance in a sub-model
+      std::optional<double> min_force;              ///< [N]; default from the noise
+      std::optional<double> consistency_tolerance;  ///< [N m]; default from the noise
+      double memory = 0.5;                          ///< [s]
+      ConfigLocation where;
+    } localisation;
   } estimator;
 
   std::vector<FtConfig> ft;  ///< in file order
@@ -159,5 +172,10 @@ void ValidateAgainstModel(const Config& config, const core::Model& model);
 /// sub-models), ft preprocessing indexed like model.sensors(), imu frame, derivatives, filter
 /// and staleness settings. Call ValidateAgainstModel first.
 core::EstimatorOptions MakeEstimatorOptions(const Config& config, const core::Model& model);
+
+/// Setup: LocalisationOptions from estimator.localisation: thresholds (given, or from the
+/// noise), sub-models checked by name, the link surfaces loaded from the model's URDF. Throws
+/// ConfigError naming the file and key (and, for a mesh, the link and the file).
+core::LocalisationOptions MakeLocalisationOptions(const Config& config, const core::Model& model);
 
 }  // namespace wbe::service

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "service/config.hpp"
+#include "service/localisation_setup.hpp"
 #include "service/replay_input.hpp"
 #include "service/replay_output.hpp"
 #include "wbe/core/cycle.hpp"
@@ -166,7 +167,16 @@ ReplaySetup Setup(const ReplayOptions& options) {
                       }()) +
                       "] are: " + DescribeSubModels(model));
   }
+  if (options.locate) {
+    EnableLocalisation(model, &config);
+  }
   setup.estimator_options = MakeEstimatorOptions(config, model);
+  if (setup.estimator_options.localisation.surfaces) {
+    // The locator remembers its last point (the rule for ambiguous samples).
+    setup.sequential = true;
+    setup.sequential_reason = "contact localisation (it remembers the last located point)";
+    setup.notes.push_back(DescribeLocalisation(model, setup.estimator_options.localisation));
+  }
   // The limbs the config names (the output format has no per-limb field, so this only keeps
   // the estimator's setup the service's).
   for (const LimbConfig& limb : config.limbs) {

@@ -35,6 +35,9 @@ struct ReplayOptions {
   int threads = 0;                 ///< 0: OpenMP's default (OMP_NUM_THREADS)
   std::size_t chunk_lines = 1024;  ///< lines read, estimated and written per step
   bool progress = false;           ///< a progress line on `err` (for a terminal)
+  /// --locate: contact localisation on (estimator.localisation; its sub_models, else every
+  /// sub-model that does not hold the base link), "located_contacts" in each line.
+  bool locate = false;
 };
 
 struct ReplaySummary {

@@ -74,6 +74,9 @@ void AddReplayCommand(CLI::App& app) {
   CLI::Option* contacts = command->add_option(
       "--contacts", flags->contacts, "Comma-separated contact frames, one per sub-model");
 
+  command->add_flag("--locate", flags->options.locate,
+                    "Contact localisation: \"located_contacts\" per line (docs/localisation.md)");
+
   command->callback([flags, base_frame, sensors, contacts]() {
     ReplayOptions options = flags->options;
     if (base_frame->count() > 0) {

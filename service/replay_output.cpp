@@ -230,8 +230,62 @@ bool EstimateWriter::AppendEstimate(double t, const core::EstimatorOutput& out,
     }
     *text += "}}";
   }
+  AppendLocated(out, text);
   *text += '}';
   return flagged;
+}
+
+void EstimateWriter::AppendLocated(const core::EstimatorOutput& out, std::string* text) const {
+  if (out.located.empty()) {
+    return;  // localisation off: the key appears only when asked for
+  }
+  *text += ",\"located_contacts\":[";
+  bool first = true;
+  auto vec = [&](const core::Vec3& v) {
+    *text += '[';
+    for (int i = 0; i < 3; ++i) {
+      if (i > 0) {
+        *text += ',';
+      }
+      AppendNumber(v[i], text);
+    }
+    *text += ']';
+  };
+  for (const core::LocatedContact& lc : out.located) {
+    if (lc.status == core::LocationStatus::kNoForce) {
+      continue;  // below the force threshold (or withheld): no entry
+    }
+    if (!first) {
+      *text += ',';
+    }
+    first = false;
+    const bool found = lc.status == core::LocationStatus::kLocated ||
+                       lc.status == core::LocationStatus::kAmbiguous;
+    *text += "{\"sub_model\":";
+    *text += std::to_string(lc.sub_model);
+    *text += ",\"link\":";
+    if (found) {
+      AppendString(model_->frames()[static_cast<std::size_t>(lc.link)].name, text);
+      *text += ",\"point\":";
+      vec(lc.point);
+      *text += ",\"force\":";
+      vec(lc.force);
+    } else {
+      // Not located: no link and no point; the force is the residual's, base coordinates.
+      *text += "null,\"point\":null,\"force\":null";
+    }
+    *text += ",\"status\":";
+    AppendString(core::WireName(lc.status), text);
+    *text += ",\"candidates\":[";
+    for (int i = 0; i < lc.candidate_count; ++i) {
+      if (i > 0) {
+        *text += ',';
+      }
+      AppendString(model_->frames()[static_cast<std::size_t>(lc.candidates[i])].name, text);
+    }
+    *text += "]}";
+  }
+  *text += ']';
 }
 
 }  // namespace wbe::service

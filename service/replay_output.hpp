@@ -24,6 +24,10 @@ class EstimateWriter {
   /// Returns true when the record is flagged.
   bool AppendEstimate(double t, const core::EstimatorOutput& out, std::string* text) const;
 
+  /// Appends ,"located_contacts":[...] (docs/replay.md) when `out` carries located contacts:
+  /// one entry per localised sub-model whose residual force is above the threshold.
+  void AppendLocated(const core::EstimatorOutput& out, std::string* text) const;
+
   /// Appends {"t": t or null, "error": message}.
   static void AppendError(bool has_t, double t, std::string_view message, std::string* text);
 
