@@ -13,6 +13,7 @@ add_library(wbe_service
   replay_input.cpp
   replay_output.cpp
   replay_offsets.cpp
+  localisation_setup.cpp
   sim_command.cpp
   experiment.cpp
   experiment_identify.cpp

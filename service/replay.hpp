@@ -38,6 +38,9 @@ struct ReplayOptions {
   /// --track-offsets: online offset tracking (in order, one thread) and the "ft_offsets",
   /// "ft_offset_status" keys per line.
   bool track_offsets = false;
+  /// --locate: contact localisation on (estimator.localisation; its sub_models, else every
+  /// sub-model that does not hold the base link), "located_contacts" in each line.
+  bool locate = false;
 };
 
 struct ReplaySummary {

@@ -77,6 +77,8 @@ void AddReplayCommand(CLI::App& app) {
   command->add_flag("--track-offsets", flags->options.track_offsets,
                     "Track the F/T offsets online (estimator.offset_tracking; in order) and add "
                     "ft_offsets and ft_offset_status to each line");
+  command->add_flag("--locate", flags->options.locate,
+                    "Contact localisation: \"located_contacts\" per line (docs/localisation.md)");
 
   command->callback([flags, base_frame, sensors, contacts]() {
     ReplayOptions options = flags->options;

@@ -33,6 +33,10 @@ class EstimateWriter {
   /// Appends `,"key":` (the start of an optional key; `key` is a plain ASCII literal).
   static void AppendKey(std::string_view key, std::string* text);
 
+  /// Appends ,"located_contacts":[...] (docs/replay.md) when `out` carries located contacts:
+  /// one entry per localised sub-model whose residual force is above the threshold.
+  void AppendLocated(const core::EstimatorOutput& out, std::string* text) const;
+
   /// Appends {"t": t or null, "error": message}.
   static void AppendError(bool has_t, double t, std::string_view message, std::string* text);
 
