@@ -346,7 +346,7 @@ void ReadController(const Reader& reader, const YAML::Node& node, const std::str
         } else if (key == "late_samples") {
           core::SetpointGuardOptions& late = controller->late_samples;
           reader.ForEachKey(
-              value, key_path, {"grace_periods", "ramp_time", "resume_samples"},
+              value, key_path, {"grace_periods", "ramp_time", "resume_samples", "clock"},
               [&](const std::string& late_key, const YAML::Node& late_value,
                   const std::string& late_path) {
                 if (late_key == "grace_periods") {
@@ -355,6 +355,13 @@ void ReadController(const Reader& reader, const YAML::Node& node, const std::str
                   late.ramp_time = reader.NumberAtLeast(late_value, late_path, 0.0, false);
                 } else if (late_key == "resume_samples") {
                   late.resume_samples = reader.Integer(late_value, late_path, 1, 1000000);
+                } else if (late_key == "clock") {
+                  const std::string clock = reader.String(late_value, late_path);
+                  if (clock != "wall" && clock != "stamp") {
+                    reader.Fail(late_value, late_path,
+                                "expected wall or stamp, got '" + clock + "'");
+                  }
+                  controller->late_samples_stamp_clock = clock == "stamp";
                 }
               });
         }

@@ -107,6 +107,11 @@ struct ControllerConfig {
   core::ControllerGains gains;  ///< lowpass_hz, impedance_rate, reference stiffnesses, limits
   /// controller.late_samples: hold, ramp, zero (period: set from estimator.sample_period).
   core::SetpointGuardOptions late_samples;
+  /// controller.late_samples.clock: "wall" (default: the arrival time on the steady clock) or
+  /// "stamp" (the joint states' stamps: for a lock-step plant, whose samples are never late in
+  /// its own time however slowly it runs; the setpoints still go to zero once the inputs are
+  /// stale by dds.stale_periods).
+  bool late_samples_stamp_clock = false;
 };
 
 struct Config {

@@ -26,6 +26,7 @@ struct ServeOptions {
   bool rt = false;        ///< --rt: dds.realtime.enabled
   int rt_priority = -1;   ///< --rt-priority: dds.realtime.priority
   int cpu = -2;           ///< --cpu: dds.realtime.cpu (-2: not given)
+  std::string late_clock;  ///< --late-samples-clock: controller.late_samples.clock
   std::string record;  ///< --record: an MCAP of every wbe topic, from inside the service
 };
 
@@ -37,6 +38,9 @@ void RunServe(const ServeOptions& options) {
   }
   if (!options.security.empty()) {
     config.dds.security_dir = options.security;
+  }
+  if (!options.late_clock.empty()) {
+    config.controller.late_samples_stamp_clock = options.late_clock == "stamp";
   }
   const core::Model model =
       core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config));
@@ -112,6 +116,10 @@ void AddServeCommand(CLI::App& app) {
       ->check(CLI::Range(1, 99));
   cmd->add_option("--cpu", options->cpu, "CPU to pin to, -1: none (overrides dds.realtime.cpu)")
       ->check(CLI::Range(-1, 1023));
+  cmd->add_option("--late-samples-clock", options->late_clock,
+                  "wall or stamp: the clock of the hold-ramp-zero rule (overrides "
+                  "controller.late_samples.clock; stamp for a lock-step plant)")
+      ->check(CLI::IsMember({"wall", "stamp"}));
   cmd->add_option("--record", options->record,
                   "Also record every wbe topic into this MCAP file (docs/recording.md)");
   cmd->callback([options] { RunServe(*options); });

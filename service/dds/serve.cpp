@@ -168,9 +168,14 @@ struct Service::Impl {
     const core::EstimatorOutput& out = cycle.output();
     // g(q) for the gravity the IMU measures (minus the base's proper acceleration, base
     // coordinates): the static load follows a tilted or accelerating base.
+    // The guard's clock: the arrival time, or the sample's stamp for a lock-step plant
+    // (controller.late_samples.clock).
+    const double now = config.controller.late_samples_stamp_clock
+                           ? joint_t
+                           : Seconds(arrival.time_since_epoch());
     const core::ControlCycle::Fault fault =
-        control.Sample(Seconds(arrival.time_since_epoch()), valid, cycle.input().q,
-                       out.external_joint_torques, -out.base.proper_acceleration);
+        control.Sample(now, valid, cycle.input().q, out.external_joint_torques,
+                       -out.base.proper_acceleration);
     if (fault.status == core::Status::kOk) {
       return;
     }
@@ -272,7 +277,16 @@ struct Service::Impl {
     if (!joint_received) {
       return;
     }
-    const bool changed = control.Tick(Seconds(now.time_since_epoch()));
+    // On the stamp clock nothing is late between samples; once the inputs are stale
+    // (dds.stale_periods of wall time) the guard runs past its deadline: zero.
+    double guard_now = Seconds(now.time_since_epoch());
+    if (config.controller.late_samples_stamp_clock) {
+      if (!counters.inputs_stale) {
+        return;
+      }
+      guard_now = std::max(joint_t, control.guard().zero_time()) + 1.0;
+    }
+    const bool changed = control.Tick(guard_now);
     if (changed || force) {
       outputs.PublishSetpoints(control, &log);
       outputs.PublishDone(joint_stamp);

@@ -8,6 +8,7 @@
 #include <ctime>
 
 #include "service/dds/serve.hpp"
+#include "service/dds/serve_estimate.hpp"
 #include "service/dds/types.hpp"
 #include "service/mcap/mcap_writer.hpp"
 #include "service/mcap/ros2_messages.hpp"
@@ -42,6 +43,7 @@ std::vector<RecordTopic> WbeTopics(const Config& config, const core::Model& mode
   topics.push_back(
       Topic<msg::DynamicJointState>(t.joint_accelerations, "control_msgs/msg/DynamicJointState"));
   topics.push_back(Topic<msg::AccelStamped>(t.imu_acceleration, "geometry_msgs/msg/AccelStamped"));
+  topics.push_back(Topic<msg::Estimate>(t.estimate, "wbe/msg/Estimate"));
   topics.push_back(Topic<msg::JointState>(t.joint_torques, "sensor_msgs/msg/JointState"));
   for (const LimbConfig& limb : config.limbs) {
     topics.push_back(

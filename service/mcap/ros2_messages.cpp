@@ -46,7 +46,14 @@ constexpr std::string_view kEstimatorStatus =
     "uint64 dropped_wrong_length\nuint64 dropped_time_backwards\n"
     "uint64 dropped_unknown_frame\nuint64 estimator_errors\nfloat64 cycle_time_last\n"
     "float64 cycle_time_mean\nfloat64 cycle_time_max\nInputStatus[] inputs\n"
-    "LimbStatus[] limbs\nstring[] contact_frames\n";
+    "LimbStatus[] limbs\nstring[] contact_frames\nstring setpoints\nuint64 late_samples\n"
+    "uint64 holds\nuint64 ramps\n";
+// idl/estimate.idl: the consolidated estimate (rt/wbe/estimate).
+constexpr std::string_view kEstimate =
+    "std_msgs/Header header\nbool valid\nbool imu_fresh\nuint64 sample\n"
+    "float64[] joint_torques\nfloat64[] external_joint_torques\nbool[] joint_valid\n"
+    "string[] sensors\nuint8[] sensor_health\nstring[] contact_frames\n"
+    "geometry_msgs/Wrench[] contact_wrenches\n";
 constexpr std::string_view kCommand =
     "uint64 request_id\nstring command\nstring limb\nstring mode\nfloat64[] gains\n"
     "string[] frames\nuint32 samples\n";
@@ -91,6 +98,11 @@ const std::map<std::string, std::string, std::less<>>& Definitions() {
            Dependency("builtin_interfaces/msg/Time", kTime) +
            Dependency("wbe/msg/InputStatus", kInputStatus) +
            Dependency("wbe/msg/LimbStatus", kLimbStatus)},
+      {"wbe/msg/Estimate",
+       std::string(kEstimate) + Dependency("std_msgs/msg/Header", kHeader) +
+           Dependency("builtin_interfaces/msg/Time", kTime) +
+           Dependency("geometry_msgs/msg/Wrench", kWrench) +
+           Dependency("geometry_msgs/msg/Vector3", kVector3)},
       {"wbe/msg/Command", std::string(kCommand)},
       {"wbe/msg/CommandReply", std::string(kCommandReply)},
   };

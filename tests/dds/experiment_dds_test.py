@@ -53,8 +53,9 @@ def experiment(wbe, name, out, extra, serve=None):
 def main():
     wbe, domain = sys.argv[1], sys.argv[2]
     work = tempfile.mkdtemp(prefix="wbe_experiment_dds_")
-    serve = subprocess.Popen([wbe, "serve", "--domain", domain], stderr=subprocess.PIPE,
-                             text=True)
+    # A lock-step plant: the hold-ramp-zero rule on the samples' stamps (docs/late_samples.md).
+    serve = subprocess.Popen([wbe, "serve", "--domain", domain, "--late-samples-clock", "stamp"],
+                             stderr=subprocess.PIPE, text=True)
     dds = ["--dds", "--domain", domain]
     stiffness = ["--kd", str(KD), "--pushes", str(PUSHES)]
     id_dds = experiment(wbe, "identify_elbow", os.path.join(work, "id_dds"), dds, serve)

@@ -106,6 +106,12 @@ def main():
                 if not run.stdout.strip():
                     raise RuntimeError(f"{name}: the benchmark printed nothing: {run.stderr}")
                 result = json.loads(run.stdout.strip().splitlines()[-1])
+                # The benchmark reports each output path (setpoints, estimate, tau_e of the
+                # left arm and of every limb, setpoints_done): a sample lost on any of them
+                # counts; the latency is sample -> left-arm tau_e.
+                result["lost"] = max(v["lost"] for v in result.values()
+                                     if isinstance(v, dict) and "lost" in v)
+                result["latency_us"] = result["tau_e_left_arm"]
                 print(f"round {r} {name} (attempt {attempt}): {json.dumps(result)}; "
                       f"subscribers took {taken}", flush=True)
                 if result["lost"] == 0:

@@ -140,6 +140,7 @@ def main():
         check(len(topics.get("/icub/imu", [])) == steps, f"{path}: imu")
         check(len(topics.get("/icub/ft/l_arm_ft", [])) == steps, f"{path}: l_arm_ft")
         check(len(topics.get("/wbe/status", [])) > 0, f"{path}: status")
+        check(len(topics.get("/wbe/estimate", [])) > 0, f"{path}: the consolidated estimate")
         print(f"{path}: {sum(counts.values())} messages on {len(counts)} topics")
 
     print(f"{len(failures)} failed" if failures else "record: all checks passed")

@@ -37,7 +37,10 @@ SPEC_KEYS = {"description", "scenario", "duration", "config", "config_overrides"
 #   2 ms of wall time; 1000 periods (1 s) keeps that from reading as a dead robot.
 # - estimator.stale_after: an F/T sensor is stale once its latest sample is more than 2 periods
 #   older than the joint state (plant time, not wall time: exact in lock-step).
-SUITE_OVERRIDES = {"dds": {"stale_periods": 1000}, "estimator": {"stale_after": 0.002}}
+# - controller.late_samples.clock: stamp: the hold-ramp-zero rule on the samples' stamps, for
+#   the same reason (docs/late_samples.md).
+SUITE_OVERRIDES = {"dds": {"stale_periods": 1000}, "estimator": {"stale_after": 0.002},
+                   "controller": {"late_samples": {"clock": "stamp"}}}
 FAULT_KEYS = {"ft_dropout"}
 INJECT_KEYS = {"bad_samples"}
 BAD_KINDS = ("wrong_names", "wrong_count", "non_finite", "wrong_length", "time_backwards")

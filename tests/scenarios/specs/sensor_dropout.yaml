@@ -1,10 +1,11 @@
 # The plant stops publishing every F/T sensor from 0.4 s for 0.2 s while the right arm is under
-# the service's impedance control (so its setpoints are non-zero before the fault). The service
-# must zero every setpoint within 2 periods (an F/T sample more than 2 ms older than the joint
-# state is stale: the suite's estimator.stale_after), flag its estimates invalid while the
-# sensors are stale, and recover by itself when they come back. Status is published at 10 Hz, so
-# its windows leave one status period (0.1 s) of margin on each edge; setpoints are checked on
-# every sample.
+# the service's impedance control (so its setpoints are non-zero before the fault). An F/T
+# sample more than 2 ms older than the joint state is stale (the suite's estimator.stale_after),
+# which makes the estimates invalid; the setpoints then hold, ramp and reach zero as after a late
+# sample (controller.late_samples, docs/late_samples.md: hold to 3 periods after the last valid
+# sample, a 10 ms ramp, so zero by about 0.415 s), and resume after 3 fresh samples when the
+# sensors come back. Status is published at 10 Hz, so its windows leave one status period
+# (0.1 s) of margin on each edge; setpoints are checked on every sample.
 description: F/T stream killed mid-run under impedance control, then restored
 scenario: static_pose
 duration: 1.0
@@ -24,18 +25,18 @@ expect:
     tolerance: 1.0
     why: impedance on before the fault, so the zeroing below means something
   - metric: nonzero_setpoints
-    window: [0.402, 0.5995]
+    window: [0.417, 0.5995]
     tolerance: 0
-    why: zero voltage within 2 periods of the last F/T sample
+    why: zero voltage once the hold (2 periods of grace) and the 10 ms ramp are over
   - metric: invalid_fraction
     window: [0.42, 0.6]
     tolerance: 1.0
     why: every status during the dropout says invalid
   - metric: setpoints_active
     limb: right_arm
-    window: [0.6, 1.0]
+    window: [0.606, 1.0]
     tolerance: 1.0
-    why: recovered on the first sample with fresh F/T, with no command
+    why: recovered after 3 fresh samples (controller.late_samples.resume_samples), no command
   - metric: valid_fraction
     window: [0.75, 1.0]
     tolerance: 1.0
