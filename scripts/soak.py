@@ -119,7 +119,12 @@ def main():
         failures.append(f"exit codes: sim {sim.returncode}, serve {serve.returncode}")
     if not status:
         failures.append(f"no status from wbe serve: {run.stderr.strip()}")
-    if result["rss_growth_kb"] is None or result["rss_growth_kb"] > RSS_LIMIT_KB:
+    # Under AddressSanitizer the freed memory sits in its quarantine (up to 256 MB by design),
+    # so RSS says nothing about a leak there (LeakSanitizer checks that at exit): reported only.
+    sanitized = os.environ.get("WBE_SANITIZED") == "1"
+    result["rss_checked"] = not sanitized
+    if not sanitized and (result["rss_growth_kb"] is None
+                          or result["rss_growth_kb"] > RSS_LIMIT_KB):
         failures.append(f"RSS grew by {result['rss_growth_kb']} kB (limit {RSS_LIMIT_KB})")
     if lost_running is None or (lost_running != 0 and not report_loss):
         failures.append(f"{lost_running} samples lost after the first estimate "

@@ -8,6 +8,11 @@ target_include_directories(wbe_fault_subscriber PRIVATE ${PROJECT_SOURCE_DIR})
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(WBE_FAULTS_LOOPBACK
   "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/config/cyclonedds-loopback.xml")
+# Real-time criteria that a sanitizer build cannot meet (ASan's quarantine grows RSS; its plant
+# trails by several periods) are reported or relaxed there, and asserted in dev and release.
+if(WBE_SANITIZE)
+  list(APPEND WBE_FAULTS_LOOPBACK "WBE_SANITIZED=1")
+endif()
 if(WBE_BUILD_BENCHMARKS)
   add_test(NAME faults.subscribers
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/subscriber_faults_test.py

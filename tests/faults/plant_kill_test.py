@@ -147,9 +147,12 @@ def main():
         time.sleep(0.002)
     if valid is None:
         fail("no valid estimate after the plant's restart", serve, sim, log=serve_log)
-    if valid - t0 > 2 * PERIOD + 1e-9:
+    # Under the sanitizers the real-time plant's first F/T and IMU samples trail its first joint
+    # states by several periods (WBE_SANITIZED, set by tests/faults/CMakeLists.txt): 20 periods.
+    periods = 20 if os.environ.get("WBE_SANITIZED") == "1" else 2
+    if valid - t0 > periods * PERIOD + 1e-9:
         fail(f"first valid estimate at {valid} s, {1e3 * (valid - t0):.1f} ms after the first "
-             f"joint state at {t0} s (limit 2 periods)", serve, sim, log=serve_log)
+             f"joint state at {t0} s (limit {periods} periods)", serve, sim, log=serve_log)
     print(f"plant restarted: first valid estimate {1e3 * (valid - t0):.1f} ms after its first "
           f"sample (stamps)")
     sim.send_signal(signal.SIGINT)
