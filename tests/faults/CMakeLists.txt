@@ -38,5 +38,8 @@ set(WBE_FAULTS_ENV ${WBE_FAULTS_LOOPBACK} "PYTHONPATH=${PROJECT_SOURCE_DIR}/.dep
 add_test(NAME faults.plant_kill
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/plant_kill_test.py
           $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 203)
+# Alone: beside another real-time test the new run's first F/T and IMU samples can trail its
+# first joint state by more than 2 periods (measured 4 ms in a dev build), which is the race
+# docs/faults.md describes, not what this test is for.
 set_tests_properties(faults.plant_kill PROPERTIES
-  ENVIRONMENT "${WBE_FAULTS_ENV}" TIMEOUT 600 LABELS faults)
+  ENVIRONMENT "${WBE_FAULTS_ENV}" TIMEOUT 600 LABELS faults RUN_SERIAL TRUE)
