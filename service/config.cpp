@@ -622,4 +622,17 @@ core::LocalisationOptions MakeLocalisationOptions(const Config& config, const co
   return options;
 }
 
+std::vector<int> LimbJointIndices(const LimbConfig& limb, const core::Model& model) {
+  std::vector<int> indices;
+  for (const std::string& joint : limb.joints) {
+    const auto index = model.FindJoint(joint);
+    if (!index) {
+      throw ConfigError(limb.where.Describe() + ": joint '" + joint +
+                        "' is not a moving joint of the model");
+    }
+    indices.push_back(static_cast<int>(*index));
+  }
+  return indices;
+}
+
 }  // namespace wbe::service

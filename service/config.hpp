@@ -200,6 +200,10 @@ core::ModelOptions MakeModelOptions(const Config& config);
 /// listing every problem, each with its file, line and key.
 void ValidateAgainstModel(const Config& config, const core::Model& model);
 
+/// Setup: the model's indices of `limb`'s joints, in the limb's order. Throws ConfigError at the
+/// limb's place in the file for a joint that is not a moving joint of the model.
+std::vector<int> LimbJointIndices(const LimbConfig& limb, const core::Model& model);
+
 /// Setup: EstimatorOptions from the config: contacts (as Contact entries when any has a kind
 /// other than a bare frame, else as default_contact_frames so the estimator names the
 /// sub-models), ft preprocessing indexed like model.sensors(), imu frame, derivatives, filter

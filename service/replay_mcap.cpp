@@ -110,16 +110,7 @@ class McapEstimateOutput {
         writer_.AddSchema(kWrenchType, "ros2msg", mcap::Ros2MessageDefinition(kWrenchType));
     const std::map<std::string, std::string> metadata = {{"offered_qos_profiles", qos}};
     for (const LimbConfig& limb : config.limbs) {
-      std::vector<int> indices;
-      for (const std::string& joint : limb.joints) {
-        const auto index = model.FindJoint(joint);
-        if (!index) {
-          throw ConfigError(limb.where.Describe() + ": joint '" + joint +
-                            "' is not a moving joint of the model");
-        }
-        indices.push_back(static_cast<int>(*index));
-      }
-      limb_joints_.push_back(indices);
+      limb_joints_.push_back(LimbJointIndices(limb, model));
       limbs_.push_back(std::make_unique<dds::JointStateBuilder>(limb.joints, false, false, true));
       limb_channels_.push_back(writer_.AddChannel(
           js, mcap::RosTopicOf(topics.ExternalTorques(limb.name)), "cdr", metadata));

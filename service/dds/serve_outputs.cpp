@@ -31,16 +31,7 @@ ServeOutputs::ServeOutputs(const Participant& participant, const Topics& topics,
   }
   torque_builder_ = std::make_unique<JointStateBuilder>(all_names, false, false, true);
   for (const LimbConfig& limb : config.limbs) {
-    std::vector<int> indices;
-    for (const std::string& joint : limb.joints) {
-      const auto index = model.FindJoint(joint);
-      if (!index) {
-        throw ConfigError(limb.where.Describe() + ": joint '" + joint +
-                          "' is not a moving joint of the model");
-      }
-      indices.push_back(static_cast<int>(*index));
-    }
-    limb_joints_.push_back(indices);
+    limb_joints_.push_back(LimbJointIndices(limb, model));
     limb_builders_.push_back(std::make_unique<JointStateBuilder>(limb.joints, false, false, true));
     setpoint_builders_.push_back(
         std::make_unique<Float64ArrayBuilder>(limb.name, static_cast<int>(limb.joints.size())));
