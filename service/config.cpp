@@ -622,6 +622,17 @@ core::LocalisationOptions MakeLocalisationOptions(const Config& config, const co
   return options;
 }
 
+Config LoadDdsCommandConfig(const std::string& path, int domain, const std::string& security) {
+  Config config = path.empty() ? LoadDefaultConfig() : LoadConfig(path);
+  if (domain >= 0) {
+    config.dds.domain_id = domain;
+  }
+  if (!security.empty()) {
+    config.dds.security_dir = security;
+  }
+  return config;
+}
+
 std::vector<int> LimbJointIndices(const LimbConfig& limb, const core::Model& model) {
   std::vector<int> indices;
   for (const std::string& joint : limb.joints) {

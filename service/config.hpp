@@ -200,6 +200,10 @@ core::ModelOptions MakeModelOptions(const Config& config);
 /// listing every problem, each with its file, line and key.
 void ValidateAgainstModel(const Config& config, const core::Model& model);
 
+/// Setup: a DDS command's configuration: `path` (empty: the default, LoadDefaultConfig), then
+/// its command-line overrides: `domain` (>= 0) and `security` (non-empty: dds.security.dir).
+Config LoadDdsCommandConfig(const std::string& path, int domain, const std::string& security);
+
 /// Setup: the model's indices of `limb`'s joints, in the limb's order. Throws ConfigError at the
 /// limb's place in the file for a joint that is not a moving joint of the model.
 std::vector<int> LimbJointIndices(const LimbConfig& limb, const core::Model& model);

@@ -183,13 +183,7 @@ void Echo(const dds::Participant& participant, const std::string& topic, const E
 
 void RunEcho(const EchoOptions& o) {
   const StopSignals signals;  // first, so that a signal during setup is not lost
-  Config config = o.config.empty() ? LoadDefaultConfig() : LoadConfig(o.config);
-  if (o.domain >= 0) {
-    config.dds.domain_id = o.domain;
-  }
-  if (!o.security.empty()) {
-    config.dds.security_dir = o.security;
-  }
+  Config config = LoadDdsCommandConfig(o.config, o.domain, o.security);
   // A bare name is taken relative to the topic prefix: `wbe echo status`.
   std::string topic = o.topic;
   if (topic.rfind("rt/", 0) != 0) {

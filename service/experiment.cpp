@@ -36,13 +36,7 @@ fs::path FindFile(const std::string& relative) {
 
 Context LoadContext(const ExperimentOptions& options) {
   Context c;
-  c.config = options.config.empty() ? LoadDefaultConfig() : LoadConfig(options.config);
-  if (options.domain >= 0) {
-    c.config.dds.domain_id = options.domain;
-  }
-  if (!options.security.empty()) {
-    c.config.dds.security_dir = options.security;
-  }
+  c.config = LoadDdsCommandConfig(options.config, options.domain, options.security);
   c.dds = options.dds;
   c.dds_timeout = options.dds_timeout;
   c.model = std::make_unique<core::Model>(

@@ -29,13 +29,7 @@ struct RecordOptions {
 
 void RunRecord(const RecordOptions& options) {
   const StopSignals signals;
-  Config config = options.config.empty() ? LoadDefaultConfig() : LoadConfig(options.config);
-  if (options.domain >= 0) {
-    config.dds.domain_id = options.domain;
-  }
-  if (!options.security.empty()) {
-    config.dds.security_dir = options.security;
-  }
+  Config config = LoadDdsCommandConfig(options.config, options.domain, options.security);
   const core::Model model =
       core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config));
   ValidateAgainstModel(config, model);

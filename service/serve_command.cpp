@@ -32,13 +32,7 @@ struct ServeOptions {
 
 void RunServe(const ServeOptions& options) {
   const StopSignals signals;  // first, so that a signal during setup is not lost
-  Config config = options.config.empty() ? LoadDefaultConfig() : LoadConfig(options.config);
-  if (options.domain >= 0) {
-    config.dds.domain_id = options.domain;
-  }
-  if (!options.security.empty()) {
-    config.dds.security_dir = options.security;
-  }
+  Config config = LoadDdsCommandConfig(options.config, options.domain, options.security);
   if (!options.late_clock.empty()) {
     config.controller.late_samples_stamp_clock = options.late_clock == "stamp";
   }

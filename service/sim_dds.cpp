@@ -40,13 +40,7 @@ void RunSimDds(const SimDdsOptions& options) {
   // the next step or wait (PollUntil throws StopRequestedError); the summary names the signal,
   // the link's destructor deletes the DDS entities, and the exit status is 128 + signal.
   const StopSignals signals;
-  Config config = options.config.empty() ? LoadDefaultConfig() : LoadConfig(options.config);
-  if (options.domain >= 0) {
-    config.dds.domain_id = options.domain;
-  }
-  if (!options.security.empty()) {
-    config.dds.security_dir = options.security;
-  }
+  Config config = LoadDdsCommandConfig(options.config, options.domain, options.security);
   SimSetup setup =
       LoadSimSetup(options.scenario, options.model, options.actuators, options.duration);
   sim::Scenario& scenario = setup.scenario;
