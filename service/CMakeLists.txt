@@ -64,6 +64,7 @@ target_sources(wbe_service PRIVATE
   dds/serve_outputs.cpp
   dds/serve_estimate.cpp
   dds/serve_status.cpp
+  dds/serve_diagnostics.cpp
   plant_link.cpp
   controller_setup.cpp
   serve_command.cpp

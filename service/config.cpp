@@ -244,12 +244,33 @@ void ReadDdsSecurity(const Reader& reader, const YAML::Node& node, const std::st
                     });
 }
 
+/// dds.diagnostics: {rate_hz: R >= 0 (0: none), topic: T} (docs/dds.md, "Diagnostics").
+void ReadDiagnostics(const Reader& reader, const YAML::Node& node, const std::string& path,
+                     DdsConfig* dds) {
+  reader.ForEachKey(node, path, {"rate_hz", "topic"},
+                    [&](const std::string& key, const YAML::Node& value,
+                        const std::string& key_path) {
+                      if (key == "rate_hz") {
+                        dds->diagnostics_rate_hz =
+                            reader.NumberAtLeast(value, key_path, 0.0, false);
+                      } else {
+                        dds->diagnostics_topic = reader.String(value, key_path);
+                        if (dds->diagnostics_topic.empty() ||
+                            dds->diagnostics_topic.find_first_of(" \t\n") !=
+                                std::string::npos) {
+                          reader.Fail(value, key_path,
+                                      "a topic name must be non-empty, without white space");
+                        }
+                      }
+                    });
+}
+
 void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& path,
              DdsConfig* dds) {
   reader.ForEachKey(
       node, path,
       {"domain_id", "topic_prefix", "input_prefix", "stale_periods", "status_rate_hz", "qos",
-       "security", "outputs", "realtime"},
+       "security", "outputs", "realtime", "diagnostics"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "domain_id") {
           // Cyclone DDS accepts domain ids 0..232 (the RTPS port mapping's limit).
@@ -268,6 +289,8 @@ void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& pa
           dds->stale_periods = reader.NumberAtLeast(value, key_path, 0.0, true);
         } else if (key == "status_rate_hz") {
           dds->status_rate_hz = reader.NumberAtLeast(value, key_path, 0.0, true);
+        } else if (key == "diagnostics") {
+          ReadDiagnostics(reader, value, key_path, dds);
         } else if (key == "security") {
           ReadDdsSecurity(reader, value, key_path, dds);
         } else if (key == "outputs") {

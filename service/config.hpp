@@ -89,6 +89,10 @@ struct DdsConfig {
   /// Inputs are stale after this many estimator.sample_period without a joint state, > 0.
   double stale_periods = 2.0;
   double status_rate_hz = 10.0;  ///< rate of <topic_prefix>status, > 0
+  /// dds.diagnostics.rate_hz: rate of the ROS 2 diagnostics (DiagnosticArray), >= 0; 0: none.
+  double diagnostics_rate_hz = 1.0;
+  /// dds.diagnostics.topic: ROS 2's /diagnostics (not under topic_prefix).
+  std::string diagnostics_topic = "rt/diagnostics";
   /// dds.security.dir: the DDS Security identity of every participant (docs/security.md),
   /// relative to the file's directory; empty: unsecured. `--security DIR` overrides it.
   std::filesystem::path security_dir;

@@ -144,6 +144,24 @@ ordered_json ToJson(const msg::CommandReply& m) {
           {"reason", Str(m.reason)},    {"result", Str(m.result)}};
 }
 
+ordered_json ToJson(const msg::DiagnosticArray& m) {
+  ordered_json status = ordered_json::array();
+  for (std::uint32_t i = 0; i < m.status._length; ++i) {
+    const msg::DiagnosticStatus& s = m.status._buffer[i];
+    ordered_json values = ordered_json::array();
+    for (std::uint32_t k = 0; k < s.values._length; ++k) {
+      values.push_back(
+          {{"key", Str(s.values._buffer[k].key)}, {"value", Str(s.values._buffer[k].value)}});
+    }
+    status.push_back({{"level", s.level},
+                      {"name", Str(s.name)},
+                      {"message", Str(s.message)},
+                      {"hardware_id", Str(s.hardware_id)},
+                      {"values", values}});
+  }
+  return {{"header", Header(m.header)}, {"status", status}};
+}
+
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -184,14 +202,19 @@ void Echo(const dds::Participant& participant, const std::string& topic, const E
 void RunEcho(const EchoOptions& o) {
   const StopSignals signals;  // first, so that a signal during setup is not lost
   Config config = LoadDdsCommandConfig(o.config, o.domain, o.security);
-  // A bare name is taken relative to the topic prefix: `wbe echo status`.
+  // A bare name is taken relative to the topic prefix: `wbe echo status`; `diagnostics` is
+  // dds.diagnostics.topic (ROS 2's /diagnostics, outside the prefix).
   std::string topic = o.topic;
-  if (topic.rfind("rt/", 0) != 0) {
+  if (topic == "diagnostics") {
+    topic = config.dds.diagnostics_topic;
+  } else if (topic.rfind("rt/", 0) != 0) {
     topic = config.dds.topic_prefix + topic;
   }
   dds::Participant participant(config.dds.domain_id, config.dds.security_dir);
   const std::string name = topic;
-  if (EndsWith(name, "/status")) {
+  if (name == config.dds.diagnostics_topic || EndsWith(name, "/diagnostics")) {
+    Echo<msg::DiagnosticArray>(participant, topic, o);
+  } else if (EndsWith(name, "/status")) {
     Echo<msg::EstimatorStatus>(participant, topic, o);
   } else if (EndsWith(name, "/command")) {
     Echo<msg::Command>(participant, topic, o);
@@ -212,7 +235,7 @@ void RunEcho(const EchoOptions& o) {
   } else {
     throw std::runtime_error(
         "wbe echo: cannot tell the type of topic '" + topic +
-        "': expected a wbe topic (status, command, command_reply, setpoints_done, "
+        "': expected a wbe topic (status, diagnostics, command, command_reply, setpoints_done, "
         "<limb>/setpoints, <limb>/external_torques, joint_torques, contacts/<frame>) or an "
         "input (joint_states, imu, ft/<sensor>)");
   }

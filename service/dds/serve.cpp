@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "service/controller_setup.hpp"
 #include "service/dds/serve_commands.hpp"
+#include "service/dds/serve_diagnostics.hpp"
 #include "service/dds/serve_inputs.hpp"
 #include "service/dds/serve_outputs.hpp"
 #include "service/dds/serve_status.hpp"
@@ -106,6 +108,9 @@ struct Service::Impl {
   ServeOutputs outputs;
   ServeStatus status;
   ServeCommands commands;
+  std::optional<ServeDiagnostics> diagnostics;  ///< none when dds.diagnostics.rate_hz is 0
+  std::chrono::steady_clock::duration diagnostics_period{};
+  SteadyTime next_diagnostics{};
 
   // The latest joint state.
   bool joint_received = false;
@@ -138,6 +143,10 @@ struct Service::Impl {
                                          return outputs.contact_names();
                                        }},
                  &waitset) {
+    if (c.dds.diagnostics_rate_hz > 0.0) {
+      diagnostics.emplace(participant, c.dds.diagnostics_topic, topics, inputs, m);
+      diagnostics_period = Duration(1.0 / c.dds.diagnostics_rate_hz);
+    }
     ContactsChanged();
     core::SetpointGuardOptions late = c.controller.late_samples;
     late.period = c.estimator.sample_period;
@@ -153,6 +162,7 @@ struct Service::Impl {
       }
     }
     next_status = log.now();
+    next_diagnostics = next_status;
   }
 
   /// Setup (at start and after set_contacts): outputs and status follow the active contacts.
@@ -251,7 +261,11 @@ struct Service::Impl {
       outputs.PublishEstimate(stamp, out, &log);
     }
     outputs.PublishDone(stamp);
-    status.AddCycleTime(Seconds(std::chrono::steady_clock::now() - start));
+    const double cycle_time = Seconds(std::chrono::steady_clock::now() - start);
+    status.AddCycleTime(cycle_time);
+    if (diagnostics) {
+      diagnostics->CountSample(out, cycle_time);
+    }
   }
 
   /// Cycle: estimates invalid once the joint states are late by more than stale_periods (the
@@ -310,6 +324,22 @@ struct Service::Impl {
     ++counters.status_published;
   }
 
+  void PublishDiagnostics(SteadyTime now) {
+    ServeDiagnostics::Latest latest;
+    latest.received = joint_received;
+    latest.t = joint_t;
+    latest.stale_after = config.estimator.stale_after;
+    latest.wall = Seconds(now.time_since_epoch());
+    // The array's stamp is the system clock, as a ROS 2 node stamps its diagnostics.
+    const auto system = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch())
+                            .count();
+    latest.stamp_sec = static_cast<std::int32_t>(system / 1000000000);
+    latest.stamp_nanosec = static_cast<std::uint32_t>(system % 1000000000);
+    diagnostics->Publish(counters, latest, inputs, cycle.inputs(), cycle, control, &log);
+    ++counters.diagnostics_published;
+  }
+
   void Spin(std::chrono::nanoseconds timeout) {
     (void)waitset.Wait(static_cast<dds_duration_t>(timeout.count()));
     inputs.DrainSensors(counters.inputs_stale, &cycle.inputs(), &counters, &log);
@@ -328,6 +358,13 @@ struct Service::Impl {
       next_status += status_period;
       if (next_status < now) {
         next_status = now + status_period;
+      }
+    }
+    if (diagnostics && now >= next_diagnostics) {
+      PublishDiagnostics(now);
+      next_diagnostics += diagnostics_period;
+      if (next_diagnostics <= now) {  // late (or the first report): one period from now
+        next_diagnostics = now + diagnostics_period;
       }
     }
   }

@@ -74,6 +74,7 @@ struct ServiceCounters {
   std::uint64_t estimator_errors = 0;
   std::array<std::uint64_t, kInputFaultCount> dropped{};  ///< by InputFault
   std::uint64_t status_published = 0;
+  std::uint64_t diagnostics_published = 0;  ///< DiagnosticArrays written (dds.diagnostics)
   std::uint64_t zero_setpoints_published = 0;  ///< setpoint sets forced to zero (stale)
   bool inputs_stale = true;       ///< no joint state yet, or none for > stale_periods
   bool estimates_valid = false;   ///< the latest estimate is usable

@@ -23,6 +23,9 @@ using JointState = sensor_msgs_msg_dds__JointState_;
 using Imu = sensor_msgs_msg_dds__Imu_;
 using InterfaceValue = control_msgs_msg_dds__InterfaceValue_;
 using DynamicJointState = control_msgs_msg_dds__DynamicJointState_;
+using KeyValue = diagnostic_msgs_msg_dds__KeyValue_;
+using DiagnosticStatus = diagnostic_msgs_msg_dds__DiagnosticStatus_;
+using DiagnosticArray = diagnostic_msgs_msg_dds__DiagnosticArray_;
 using InputStatus = wbe_msg_dds__InputStatus_;
 using LimbStatus = wbe_msg_dds__LimbStatus_;
 using EstimatorStatus = wbe_msg_dds__EstimatorStatus_;
@@ -46,6 +49,7 @@ WBE_DDS_TYPE(msg::AccelStamped, geometry_msgs_msg_dds__AccelStamped__desc)
 WBE_DDS_TYPE(msg::JointState, sensor_msgs_msg_dds__JointState__desc)
 WBE_DDS_TYPE(msg::Imu, sensor_msgs_msg_dds__Imu__desc)
 WBE_DDS_TYPE(msg::DynamicJointState, control_msgs_msg_dds__DynamicJointState__desc)
+WBE_DDS_TYPE(msg::DiagnosticArray, diagnostic_msgs_msg_dds__DiagnosticArray__desc)
 WBE_DDS_TYPE(msg::EstimatorStatus, wbe_msg_dds__EstimatorStatus__desc)
 WBE_DDS_TYPE(msg::Command, wbe_msg_dds__Command__desc)
 WBE_DDS_TYPE(msg::CommandReply, wbe_msg_dds__CommandReply__desc)

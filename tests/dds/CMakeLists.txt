@@ -1,9 +1,10 @@
 # dds_test: the IDL round trip, the conversions and the DDS service (loopback only; every test
-# has its own domain id, 10..59; control_modes_test 120..139; serve_estimate_test 170..179). The
-# Python client test (40) runs docs/examples with the PyPI
+# has its own domain id, 10..59; control_modes_test 120..139; serve_estimate_test 170..179;
+# diagnostics_test 226..229). The Python client test (40) runs docs/examples with the PyPI
 # cyclonedds package from .deps/python (scripts/setup.sh).
 add_executable(dds_test
   cli_test.cpp
+  diagnostics_test.cpp
   idl_roundtrip_test.cpp
   messages_test.cpp
   serve_test.cpp
