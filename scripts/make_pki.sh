@@ -67,7 +67,8 @@ topics_xml() {
   printf '</topics>'
 }
 
-estimates=("rt/wbe/*/external_torques" "rt/wbe/joint_torques" "rt/wbe/contacts/*" "rt/wbe/status")
+estimates=("rt/wbe/*/external_torques" "rt/wbe/joint_torques" "rt/wbe/contacts/*" "rt/wbe/status"
+           "rt/wbe/estimate" "rt/diagnostics")
 plant_channel=("rt/wbe/*/setpoints" "rt/wbe/setpoints_done")
 for id in serve sim viewer operator rig; do
   dir="${out}/${id}"
@@ -82,7 +83,7 @@ for id in serve sim viewer operator rig; do
   subject="${subject#subject=}"
   case "${id}" in
     serve)
-      publish=("rt/wbe/*")
+      publish=("rt/wbe/*" "rt/diagnostics")
       subscribe=("rt/icub/*" "rt/wbe/command") ;;
     sim)
       publish=("rt/icub/*")

@@ -12,7 +12,7 @@ from cyclonedds.core import Policy, Qos
 from cyclonedds.idl import IdlStruct  # noqa: F401  (also used by callers to tell data from
 #                                                   instance-state changes)
 from cyclonedds.idl.annotations import final
-from cyclonedds.idl.types import float64, int32, sequence, uint32, uint64
+from cyclonedds.idl.types import byte, float64, int32, sequence, uint32, uint64
 from cyclonedds.util import duration
 
 
@@ -151,6 +151,33 @@ class CommandReply(IdlStruct, typename="wbe::msg::dds_::CommandReply_"):
     command: str
     reason: str
     result: str
+
+
+@final
+@dataclass
+class KeyValue(IdlStruct, typename="diagnostic_msgs::msg::dds_::KeyValue_"):
+    key: str
+    value: str
+
+
+@final
+@dataclass
+class DiagnosticStatus(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticStatus_"):
+    level: byte  # the message's `byte` (IDL octet): OK 0, WARN 1, ERROR 2, STALE 3
+    name: str
+    message: str
+    hardware_id: str
+    values: sequence[KeyValue]
+
+
+@final
+@dataclass
+class DiagnosticArray(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticArray_"):
+    header: Header
+    status: sequence[DiagnosticStatus]
+
+
+DIAGNOSTIC_LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
 
 
 def stamp_seconds(header):

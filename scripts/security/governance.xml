@@ -64,6 +64,16 @@
           <metadata_protection_kind>SIGN</metadata_protection_kind>
           <data_protection_kind>SIGN</data_protection_kind>
         </topic_rule>
+        <!-- ROS 2's /diagnostics (wbe serve's health, diagnostic_msgs/DiagnosticArray) -->
+        <topic_rule>
+          <topic_expression>rt/diagnostics</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>SIGN</metadata_protection_kind>
+          <data_protection_kind>SIGN</data_protection_kind>
+        </topic_rule>
         <!-- the robot's inputs: joint states, IMU, F/T -->
         <topic_rule>
           <topic_expression>rt/icub/*</topic_expression>

@@ -59,6 +59,10 @@ std::vector<RecordTopic> WbeTopics(const Config& config, const core::Model& mode
   }
   topics.push_back(Topic<msg::Header>(t.setpoints_done, "std_msgs/msg/Header"));
   topics.push_back(Topic<msg::EstimatorStatus>(t.status, "wbe/msg/EstimatorStatus"));
+  if (config.dds.diagnostics_rate_hz > 0.0) {
+    topics.push_back(Topic<msg::DiagnosticArray>(config.dds.diagnostics_topic,
+                                                 "diagnostic_msgs/msg/DiagnosticArray"));
+  }
   topics.push_back(Topic<msg::Command>(t.command, "wbe/msg/Command"));
   topics.push_back(Topic<msg::CommandReply>(t.command_reply, "wbe/msg/CommandReply"));
   return topics;

@@ -60,6 +60,14 @@ constexpr std::string_view kCommand =
 constexpr std::string_view kCommandReply =
     "uint64 request_id\nbool success\nstring command\nstring reason\nstring result\n";
 
+// diagnostic_msgs (ROS 2's /diagnostics), with the level constants as in the interface.
+constexpr std::string_view kKeyValue = "string key\nstring value\n";
+constexpr std::string_view kDiagnosticStatus =
+    "byte OK=0\nbyte WARN=1\nbyte ERROR=2\nbyte STALE=3\n\nbyte level\nstring name\n"
+    "string message\nstring hardware_id\nKeyValue[] values\n";
+constexpr std::string_view kDiagnosticArray =
+    "std_msgs/Header header\nDiagnosticStatus[] status\n";
+
 std::string Dependency(std::string_view name, std::string_view text) {
   return std::string(80, '=') + "\nMSG: " + std::string(name) + "\n" + std::string(text);
 }
@@ -103,6 +111,11 @@ const std::map<std::string, std::string, std::less<>>& Definitions() {
            Dependency("builtin_interfaces/msg/Time", kTime) +
            Dependency("geometry_msgs/msg/Wrench", kWrench) +
            Dependency("geometry_msgs/msg/Vector3", kVector3)},
+      {"diagnostic_msgs/msg/DiagnosticArray",
+       std::string(kDiagnosticArray) + Dependency("std_msgs/msg/Header", kHeader) +
+           Dependency("builtin_interfaces/msg/Time", kTime) +
+           Dependency("diagnostic_msgs/msg/DiagnosticStatus", kDiagnosticStatus) +
+           Dependency("diagnostic_msgs/msg/KeyValue", kKeyValue)},
       {"wbe/msg/Command", std::string(kCommand)},
       {"wbe/msg/CommandReply", std::string(kCommandReply)},
   };

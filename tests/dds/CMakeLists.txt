@@ -32,6 +32,14 @@ set_tests_properties(dds.python_client PROPERTIES
   ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
   TIMEOUT 300)
 
+# The diagnostics type both ways through the Python client (domain 225).
+add_test(NAME dds.diagnostics_python
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics_python_test.py
+          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 225)
+set_tests_properties(dds.diagnostics_python PROPERTIES
+  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
+  TIMEOUT 300)
+
 # `wbe experiment --dds` against `wbe serve` (domain 41): identify_elbow and a short stiffness
 # run and torque_tracking, each compared with the paper's target and with the same run in-process.
 add_test(NAME dds.experiment_over_dds

@@ -98,6 +98,7 @@ def main():
     echo_arm = Proc([WBE, "echo", "rt/wbe/left_arm/external_torques", "--domain", DOMAIN],
                     stdout=True)
     echo_hand = Proc([WBE, "echo", "rt/wbe/contacts/l_hand", "--domain", DOMAIN], stdout=True)
+    echo_diag = Proc([WBE, "echo", "diagnostics", "--domain", DOMAIN], stdout=True)
     time.sleep(3.0)  # discovery
     log = os.path.join(WORK, "sim.jsonl")
     sim = subprocess.run([WBE, "sim", "--dds", "--lockstep", "--domain", DOMAIN, "--scenario",
@@ -106,7 +107,7 @@ def main():
     check(sim.returncode == 0, f"wbe sim: {sim.stderr[-2000:]}")
     steps = len(open(log).read().splitlines())
     time.sleep(1.5)
-    for p in (echo_arm, echo_hand, record):
+    for p in (echo_arm, echo_hand, echo_diag, record):
         p.stop()
     check(serve.stop() == 0, "wbe serve --record exits 0: " + "".join(serve.err)[-1500:])
     print("".join(record.err).strip())
@@ -114,6 +115,12 @@ def main():
     check(record.p.returncode == 0, "wbe record exits 0: " + "".join(record.err)[-1500:])
     arm_seen = [json.loads(x)["data"] for x in echo_arm.out if x.strip()]
     hand_seen = [json.loads(x)["data"] for x in echo_hand.out if x.strip()]
+    diag_seen = {}
+    for x in echo_diag.out:
+        if x.strip():
+            d = json.loads(x)["data"]
+            diag_seen[(d["header"]["stamp"]["sec"], d["header"]["stamp"]["nanosec"])] = d
+    check(len(diag_seen) >= 2, f"wbe echo saw {len(diag_seen)} diagnostics arrays (1 Hz)")
     check(len(arm_seen) == steps, f"wbe echo saw {len(arm_seen)} left-arm samples of {steps}")
 
     for path in (rec, served):
@@ -141,6 +148,25 @@ def main():
         check(len(topics.get("/icub/ft/l_arm_ft", [])) == steps, f"{path}: l_arm_ft")
         check(len(topics.get("/wbe/status", [])) > 0, f"{path}: status")
         check(len(topics.get("/wbe/estimate", [])) > 0, f"{path}: the consolidated estimate")
+        # /diagnostics: decoded from the ros2msg schema wbe wrote; what `wbe echo` saw of the
+        # same reports (matched by stamp) is what the file holds.
+        diags = topics.get("/diagnostics", [])
+        check(len(diags) > 0, f"{path}: /diagnostics")
+        matched = 0
+        for m in diags:
+            names = [s.name for s in m.status]
+            check(names[0] == "wbe: joint states" and names[-1] == "wbe: estimator" and
+                  all(s.level in (0, 1, 2, 3) for s in m.status), f"{path}: diagnostics {names}")
+            e = diag_seen.get((m.header.stamp.sec, m.header.stamp.nanosec))
+            if e is None:
+                continue
+            matched += 1
+            check([(s.level, s.name, s.message, s.hardware_id,
+                    [(kv.key, kv.value) for kv in s.values]) for s in m.status] ==
+                  [(s["level"], s["name"], s["message"], s["hardware_id"],
+                    [(kv["key"], kv["value"]) for kv in s["values"]]) for s in e["status"]],
+                  f"{path}: a diagnostics report differs from what wbe echo saw")
+        check(matched > 0, f"{path}: no recorded diagnostics report was also seen by wbe echo")
         print(f"{path}: {sum(counts.values())} messages on {len(counts)} topics")
 
     print(f"{len(failures)} failed" if failures else "record: all checks passed")
