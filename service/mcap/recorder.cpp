@@ -4,8 +4,11 @@
 #include <dds/ddsi/ddsi_serdata.h>
 #include <fnmatch.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <ctime>
+#include <thread>
 
 #include "service/dds/serve.hpp"
 #include "service/dds/serve_estimate.hpp"
@@ -142,7 +145,9 @@ Recorder::Recorder(const dds::Participant& participant, std::vector<RecordTopic>
         schema->second, RosTopicOf(topic.dds_name), "cdr",
         {{"offered_qos_profiles", OfferedQosProfiles(qos.reliable, qos.depth)}});
     (void)dds_set_status_mask(in.reader, DDS_DATA_AVAILABLE_STATUS);
-    (void)dds_waitset_attach(impl_->waitset, in.reader, in.reader);
+    // The attach argument is the input's index: the wait says which inputs have data.
+    (void)dds_waitset_attach(impl_->waitset, in.reader,
+                             static_cast<dds_attach_t>(impl_->inputs.size()));
     impl_->inputs.push_back(in);
   }
   impl_->buffer.reserve(64 << 10);
@@ -161,44 +166,83 @@ Recorder::~Recorder() {
 
 void Recorder::Loop() {
   Impl& m = *impl_;
-  // Taken and written until asked to stop; one more pass after that takes what is pending.
+  // What a wake-up costs is most of a recorder's CPU at 20 k samples/s (a futex hand-over from
+  // Cyclone's receive thread per sample, then a pass over every reader): so each pass takes
+  // only the inputs the wait set names, in batches, checks the lost and rejected counts ten
+  // times a second, and then lets samples gather for kGather before waiting again. The readers'
+  // depth (1000) holds far more than a gathering's worth at 1 kHz.
+  constexpr std::size_t kBatch = 64;
+  constexpr auto kGather = std::chrono::milliseconds(2);
+  constexpr auto kCountsEvery = std::chrono::milliseconds(100);
+  std::vector<dds_attach_t> triggered(m.inputs.size());
+  std::vector<char> visit(m.inputs.size(), 0);
+  std::array<ddsi_serdata*, kBatch> samples{};
+  std::array<dds_sample_info_t, kBatch> infos{};
+  auto next_counts = std::chrono::steady_clock::now();
+  // Taken and written until asked to stop; one more pass over every input after that takes
+  // what is pending.
   bool last = false;
   while (true) {
+    std::fill(visit.begin(), visit.end(), 0);
     if (stop_.load()) {
       last = true;
+      std::fill(visit.begin(), visit.end(), 1);
     } else {
-      (void)dds_waitset_wait(m.waitset, nullptr, 0, DDS_MSECS(100));
+      const dds_return_t n = dds_waitset_wait(m.waitset, triggered.data(), triggered.size(),
+                                              DDS_MSECS(100));
+      for (dds_return_t i = 0; i < n && i < static_cast<dds_return_t>(triggered.size()); ++i) {
+        const auto index = static_cast<std::size_t>(triggered[static_cast<std::size_t>(i)]);
+        if (index < visit.size()) {
+          visit[index] = 1;
+        }
+      }
     }
     try {
-      for (Impl::Input& in : m.inputs) {
+      for (std::size_t r = 0; r < m.inputs.size(); ++r) {
+        if (!visit[r]) {
+          continue;
+        }
+        Impl::Input& in = m.inputs[r];
         while (true) {
-          ddsi_serdata* sample = nullptr;
-          dds_sample_info_t info{};
-          const dds_return_t n = dds_takecdr(in.reader, &sample, 1, &info, DDS_ANY_STATE);
+          const dds_return_t n =
+              dds_takecdr(in.reader, samples.data(), kBatch, infos.data(), DDS_ANY_STATE);
           if (n <= 0) {
             break;
           }
-          if (info.valid_data) {
-            const std::uint32_t size = ddsi_serdata_size(sample);
-            m.buffer.resize(size);
-            ddsi_serdata_to_ser(sample, 0, size, m.buffer.data());
-            const std::uint64_t source =
-                info.source_timestamp > 0 ? static_cast<std::uint64_t>(info.source_timestamp)
-                                          : NowNs();
-            m.writer.Write(in.channel, in.sequence++, NowNs(), source, m.buffer.data(), size);
-            ++m.counts.messages;
-            m.counts.bytes += size;
-            messages_.store(m.counts.messages);
+          const std::uint64_t now = NowNs();
+          for (dds_return_t i = 0; i < n; ++i) {
+            ddsi_serdata* sample = samples[static_cast<std::size_t>(i)];
+            const dds_sample_info_t& info = infos[static_cast<std::size_t>(i)];
+            if (info.valid_data) {
+              const std::uint32_t size = ddsi_serdata_size(sample);
+              m.buffer.resize(size);
+              ddsi_serdata_to_ser(sample, 0, size, m.buffer.data());
+              const std::uint64_t source =
+                  info.source_timestamp > 0 ? static_cast<std::uint64_t>(info.source_timestamp)
+                                            : now;
+              m.writer.Write(in.channel, in.sequence++, now, source, m.buffer.data(), size);
+              ++m.counts.messages;
+              m.counts.bytes += size;
+            }
+            ddsi_serdata_unref(sample);
           }
-          ddsi_serdata_unref(sample);
+          if (static_cast<std::size_t>(n) < kBatch) {
+            break;
+          }
         }
-        dds_sample_lost_status_t lost{};
-        if (dds_get_sample_lost_status(in.reader, &lost) == DDS_RETCODE_OK) {
-          m.counts.lost += lost.total_count_change;
-        }
-        dds_sample_rejected_status_t rejected{};
-        if (dds_get_sample_rejected_status(in.reader, &rejected) == DDS_RETCODE_OK) {
-          m.counts.lost += rejected.total_count_change;
+      }
+      messages_.store(m.counts.messages);
+      if (last || std::chrono::steady_clock::now() >= next_counts) {
+        next_counts = std::chrono::steady_clock::now() + kCountsEvery;
+        for (Impl::Input& in : m.inputs) {
+          dds_sample_lost_status_t lost{};
+          if (dds_get_sample_lost_status(in.reader, &lost) == DDS_RETCODE_OK) {
+            m.counts.lost += lost.total_count_change;
+          }
+          dds_sample_rejected_status_t rejected{};
+          if (dds_get_sample_rejected_status(in.reader, &rejected) == DDS_RETCODE_OK) {
+            m.counts.lost += rejected.total_count_change;
+          }
         }
       }
     } catch (const McapError& e) {
@@ -208,6 +252,7 @@ void Recorder::Loop() {
     if (last) {
       return;
     }
+    std::this_thread::sleep_for(kGather);
   }
 }
 
