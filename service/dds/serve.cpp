@@ -220,6 +220,9 @@ struct Service::Impl {
     }
     // The F/T and IMU samples of this step may have arrived meanwhile.
     inputs.DrainSensors(counters.inputs_stale, &cycle.inputs(), &counters, &log);
+    if (!joint_received) {
+      AwaitFirstSensors(t);
+    }
     joint_stamp = stamp;
     joint_t = t;
     joint_received = true;
@@ -265,6 +268,38 @@ struct Service::Impl {
     status.AddCycleTime(cycle_time);
     if (diagnostics) {
       diagnostics->CountSample(out, cycle_time);
+    }
+  }
+
+  /// Whether the IMU and every F/T sensor hold a reading stamped t or later.
+  bool SensorsAt(double t) {
+    const core::CycleInputs& held = cycle.inputs();
+    if (!held.imu_received() || held.imu_time() < t) {
+      return false;
+    }
+    for (std::size_t s = 0; s < held.ft_time().size(); ++s) {
+      if (!inputs.ft_received(s) || held.ft_time()[s] < t) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// Cycle: the first joint state after the start or a restart: its IMU and F/T samples come
+  /// from other writers, in other datagrams, and may trail it (seen: several periods under
+  /// load), which would withhold the first estimates for want of a fresh IMU. So wait for them,
+  /// at most one period (later samples are not held up: in the steady state the sensors of a
+  /// step are written before its joint state).
+  void AwaitFirstSensors(double t) {
+    const auto deadline = std::chrono::steady_clock::now() + Duration(period);
+    while (!SensorsAt(t)) {
+      const auto left = deadline - std::chrono::steady_clock::now();
+      if (left <= std::chrono::steady_clock::duration::zero()) {
+        return;
+      }
+      (void)waitset.Wait(static_cast<dds_duration_t>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(left).count()));
+      inputs.DrainSensors(counters.inputs_stale, &cycle.inputs(), &counters, &log);
     }
   }
 
