@@ -72,6 +72,7 @@ endif()
 if(WBE_BUILD_FUZZ AND NOT WBE_BUILD_SERVICE)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(CycloneDDS REQUIRED)  # the DDS message types (idlc), not a participant
+  find_package(simdjson REQUIRED)    # the replay line parser's reader
 endif()
 
 add_subdirectory(core)

@@ -139,7 +139,10 @@ ActuatorConfig ParseActuatorConfig(const std::string& text, const core::Model& m
       });
 
   // Every rotor class must be a class of the motor description.
-  for (const auto& [name, where] : rotor_where) {
+  for (const auto& rotor : rotor_where) {
+    // Not a structured binding: clang 14 (the fuzz preset) cannot capture one in a lambda.
+    const std::string& name = rotor.first;
+    const auto& where = rotor.second;
     const auto& classes = config.motors.motor_classes;
     if (std::none_of(classes.begin(), classes.end(),
                      [&](const core::MotorSpec& m) { return m.class_name == name; })) {

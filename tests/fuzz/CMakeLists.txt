@@ -19,6 +19,8 @@ endforeach()
 
 add_library(wbe_fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/service/config.cpp
+  ${PROJECT_SOURCE_DIR}/service/serve_config.cpp
+  ${PROJECT_SOURCE_DIR}/service/offset_tracking_config.cpp
   ${PROJECT_SOURCE_DIR}/service/replay_input.cpp
   ${PROJECT_SOURCE_DIR}/service/dds/messages.cpp
   ${PROJECT_SOURCE_DIR}/service/dds/dds.cpp
@@ -26,13 +28,14 @@ add_library(wbe_fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/service/controller_setup.cpp
   ${PROJECT_SOURCE_DIR}/sim/src/actuators.cpp
   ${PROJECT_SOURCE_DIR}/sim/src/scenario.cpp
+  ${PROJECT_SOURCE_DIR}/sim/src/sensors.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_motors.cpp
   fuzz_util.cpp)
 target_include_directories(wbe_fuzz_parsers PUBLIC
   ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/sim/include ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wbe_fuzz_parsers PUBLIC wbe::core wbe::yaml wbe::resolver wbe::idl
-                                              nlohmann_json::nlohmann_json)
+                                              nlohmann_json::nlohmann_json simdjson::simdjson)
 
 set(wbe_fuzz_targets urdf motors config actuators scenario replay_line dds_messages command)
 foreach(target IN LISTS wbe_fuzz_targets)

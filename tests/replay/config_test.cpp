@@ -436,3 +436,31 @@ TEST(Config, DdsSecurityDirResolvesAgainstTheFile) {
 
 }  // namespace
 }  // namespace wbe::service
+
+namespace wbe::service {
+namespace {
+
+// Found by tests/fuzz (motors, actuators, scenario): yaml-cpp 0.7's LoadAll never returns on
+// a lone ','. Every configuration reader goes through yaml::Reader::Parse, which now refuses it.
+TEST(ConfigYamlSyntax, ALoneCommaIsASyntaxErrorNotAHang) {
+  for (const std::string text : {",", ",\n", "  ,", ",x"}) {
+    const std::string what = LoadError(text, "comma.yaml");
+    EXPECT_NE(what.find("comma.yaml:1:"), std::string::npos) << text << ": " << what;
+    EXPECT_NE(what.find("YAML syntax error"), std::string::npos) << text << ": " << what;
+  }
+}
+
+TEST(ConfigYamlSyntax, ASecondDocumentIsRefusedWhereItStarts) {
+  const std::string what = LoadError("dds:\n  domain_id: 3\n---\ndds:\n  domain_id: 4\n",
+                                     "two.yaml");
+  EXPECT_NE(what.find("two.yaml:3:"), std::string::npos) << what;
+  EXPECT_NE(what.find("one YAML document"), std::string::npos) << what;
+}
+
+TEST(ConfigYamlSyntax, OneDocumentWithAnExplicitStartLoads) {
+  const Config config = LoadConfigFromString("---\ndds:\n  domain_id: 7\n", "one.yaml", ".");
+  EXPECT_EQ(config.dds.domain_id, 7);
+}
+
+}  // namespace
+}  // namespace wbe::service

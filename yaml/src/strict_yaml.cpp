@@ -8,6 +8,8 @@
 #include <sstream>
 #include <system_error>
 
+#include <yaml-cpp/eventhandler.h>
+
 namespace wbe::yaml {
 
 namespace {
@@ -66,22 +68,56 @@ std::string Join(const std::vector<std::string>& items, std::string_view separat
   return out;
 }
 
+namespace {
+
+/// Where each document of a stream starts (the parser's events, nothing built).
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override { marks.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+  std::vector<YAML::Mark> marks;
+};
+
+}  // namespace
+
 YAML::Node Reader::Parse(std::string_view text) const {
-  std::vector<YAML::Node> documents;
-  try {
-    // yaml-cpp reports several documents in one stream only through LoadAll.
-    documents = YAML::LoadAll(std::string(text));
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(file_ + ":" + std::to_string(e.mark.line + 1) + ":" +
-                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-  }
-  if (documents.size() > 1) {
-    Fail(documents[1], "",
-         "a configuration file holds one YAML document, got " + std::to_string(documents.size()));
-  }
+  const std::string owned(text);
+  const auto syntax = [&](const YAML::Mark& mark, const std::string& what) {
+    return ConfigError(file_ + ":" + std::to_string(mark.line + 1) + ":" +
+                       std::to_string(mark.column + 1) + ": YAML syntax error: " + what);
+  };
   YAML::Node root;
-  if (!documents.empty()) {
-    root.reset(documents.front());
+  try {
+    // One document per file. yaml-cpp tells documents apart only through its parser, and its
+    // LoadAll loops forever on a stream where a document is handled without the parser moving
+    // on (a lone ",": found by tests/fuzz). So: at most two documents are looked at, a second
+    // one starting where the first did is that stuck parser, and the first is then loaded.
+    std::istringstream in(owned);
+    YAML::Parser parser(in);
+    DocumentStarts starts;
+    while (starts.marks.size() < 2 && parser.HandleNextDocument(starts)) {
+    }
+    if (starts.marks.size() == 2) {
+      if (starts.marks[1].pos == starts.marks[0].pos) {
+        throw syntax(starts.marks[1], "cannot parse past this point (a ',' outside a flow "
+                                      "collection?)");
+      }
+      throw syntax(starts.marks[1], "a configuration file holds one YAML document, and a "
+                                    "second one starts here");
+    }
+    root = YAML::Load(owned);
+  } catch (const YAML::ParserException& e) {
+    throw syntax(e.mark, e.msg);
   }
   return root;
 }
