@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 #include <system_error>
+#include <utility>
 
 #include <unistd.h>
 
@@ -165,15 +166,18 @@ InitialOffsets LoadInitialOffsets(const OffsetTrackingConfig& config,
 
 bool SetUpOffsetTracking(const OffsetTrackingConfig& config,
                          const std::filesystem::path& base_directory, bool force,
-                         core::EstimationCycle* cycle) {
+                         core::EstimationCycle* cycle, InitialOffsets* loaded) {
   if (!force && !config.options.enabled) {
     return false;
   }
-  const InitialOffsets initial = LoadInitialOffsets(config, base_directory, cycle->model());
+  InitialOffsets initial = LoadInitialOffsets(config, base_directory, cycle->model());
   if (!initial.offsets.empty()) {
     cycle->estimator().SetOffsets(initial.offsets);
   }
   cycle->EnableOffsetTracking(config.options, /*trusted=*/!initial.offsets.empty());
+  if (loaded != nullptr) {
+    *loaded = std::move(initial);
+  }
   return true;
 }
 

@@ -54,9 +54,10 @@ InitialOffsets LoadInitialOffsets(const OffsetTrackingConfig& config,
 
 /// Setup: when `force` or the section is enabled, installs the offsets file's values into the
 /// cycle's estimator (when the file exists: trusted start) and enables tracking. Returns
-/// whether tracking is on. Throws ConfigError (the file) or core::EstimatorError.
+/// whether tracking is on; `loaded` (optional) receives the file and the values read from it.
+/// Throws ConfigError (the file) or core::EstimatorError.
 bool SetUpOffsetTracking(const OffsetTrackingConfig& config,
                          const std::filesystem::path& base_directory, bool force,
-                         core::EstimationCycle* cycle);
+                         core::EstimationCycle* cycle, InitialOffsets* loaded = nullptr);
 
 }  // namespace wbe::service
