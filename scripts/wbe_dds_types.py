@@ -104,6 +104,14 @@ class LimbStatus(IdlStruct, typename="wbe::msg::dds_::LimbStatus_"):
 
 @final
 @dataclass
+class FtOffsetStatus(IdlStruct, typename="wbe::msg::dds_::FtOffsetStatus_"):
+    name: str
+    status: str    # tracking, frozen or unobservable
+    offset: Wrench  # [N, N m] the sensor's URDF frame and direction
+
+
+@final
+@dataclass
 class EstimatorStatus(IdlStruct, typename="wbe::msg::dds_::EstimatorStatus_"):
     header: Header
     status_number: uint64
@@ -129,6 +137,7 @@ class EstimatorStatus(IdlStruct, typename="wbe::msg::dds_::EstimatorStatus_"):
     late_samples: uint64
     holds: uint64
     ramps: uint64
+    ft_offsets: sequence[FtOffsetStatus]  # empty when offset tracking is off
 
 
 @final

@@ -130,6 +130,15 @@ ordered_json ToJson(const msg::EstimatorStatus& m) {
   j["late_samples"] = m.late_samples;
   j["holds"] = m.holds;
   j["ramps"] = m.ramps;
+  ordered_json offsets = ordered_json::array();
+  for (std::uint32_t i = 0; i < m.ft_offsets._length; ++i) {
+    const msg::FtOffsetStatus& o = m.ft_offsets._buffer[i];
+    offsets.push_back({{"name", Str(o.name)},
+                       {"status", Str(o.status)},
+                       {"offset", {o.offset.force.x, o.offset.force.y, o.offset.force.z,
+                                   o.offset.torque.x, o.offset.torque.y, o.offset.torque.z}}});
+  }
+  j["ft_offsets"] = offsets;
   return j;
 }
 
@@ -205,7 +214,7 @@ void RunEcho(const EchoOptions& o) {
              EndsWith(name, "/external_torques")) {
     Echo<msg::JointState>(participant, topic, o);
   } else if (name.find("/contacts/") != std::string::npos ||
-             name.find("/ft/") != std::string::npos) {
+             name.find("/ft/") != std::string::npos || EndsWith(name, "/ft_offsets")) {
     Echo<msg::WrenchStamped>(participant, topic, o);
   } else if (EndsWith(name, "/imu")) {
     Echo<msg::Imu>(participant, topic, o);
@@ -213,7 +222,8 @@ void RunEcho(const EchoOptions& o) {
     throw std::runtime_error(
         "wbe echo: cannot tell the type of topic '" + topic +
         "': expected a wbe topic (status, command, command_reply, setpoints_done, "
-        "<limb>/setpoints, <limb>/external_torques, joint_torques, contacts/<frame>) or an "
+        "<limb>/setpoints, <limb>/external_torques, joint_torques, contacts/<frame>, "
+        "ft_offsets) or an "
         "input (joint_states, imu, ft/<sensor>)");
   }
 }

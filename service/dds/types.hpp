@@ -25,6 +25,7 @@ using InterfaceValue = control_msgs_msg_dds__InterfaceValue_;
 using DynamicJointState = control_msgs_msg_dds__DynamicJointState_;
 using InputStatus = wbe_msg_dds__InputStatus_;
 using LimbStatus = wbe_msg_dds__LimbStatus_;
+using FtOffsetStatus = wbe_msg_dds__FtOffsetStatus_;
 using EstimatorStatus = wbe_msg_dds__EstimatorStatus_;
 using Command = wbe_msg_dds__Command_;
 using CommandReply = wbe_msg_dds__CommandReply_;

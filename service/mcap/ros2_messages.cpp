@@ -47,7 +47,9 @@ constexpr std::string_view kEstimatorStatus =
     "uint64 dropped_unknown_frame\nuint64 estimator_errors\nfloat64 cycle_time_last\n"
     "float64 cycle_time_mean\nfloat64 cycle_time_max\nInputStatus[] inputs\n"
     "LimbStatus[] limbs\nstring[] contact_frames\nstring setpoints\nuint64 late_samples\n"
-    "uint64 holds\nuint64 ramps\n";
+    "uint64 holds\nuint64 ramps\nFtOffsetStatus[] ft_offsets\n";
+constexpr std::string_view kFtOffsetStatus =
+    "string name\nstring status\ngeometry_msgs/Wrench offset\n";
 // idl/estimate.idl: the consolidated estimate (rt/wbe/estimate).
 constexpr std::string_view kEstimate =
     "std_msgs/Header header\nbool valid\nbool imu_fresh\nuint64 sample\n"
@@ -97,7 +99,10 @@ const std::map<std::string, std::string, std::less<>>& Definitions() {
        std::string(kEstimatorStatus) + Dependency("std_msgs/msg/Header", kHeader) +
            Dependency("builtin_interfaces/msg/Time", kTime) +
            Dependency("wbe/msg/InputStatus", kInputStatus) +
-           Dependency("wbe/msg/LimbStatus", kLimbStatus)},
+           Dependency("wbe/msg/LimbStatus", kLimbStatus) +
+           Dependency("wbe/msg/FtOffsetStatus", kFtOffsetStatus) +
+           Dependency("geometry_msgs/msg/Wrench", kWrench) +
+           Dependency("geometry_msgs/msg/Vector3", kVector3)},
       {"wbe/msg/Estimate",
        std::string(kEstimate) + Dependency("std_msgs/msg/Header", kHeader) +
            Dependency("builtin_interfaces/msg/Time", kTime) +

@@ -240,6 +240,13 @@ TEST(IdlRoundTrip, EstimatorStatus) {
   Point(&in.inputs, inputs.data(), inputs.size());
   Point(&in.limbs, limbs.data(), limbs.size());
   Point(&in.contact_frames, contacts.pointers.data(), contacts.pointers.size());
+  Strings offset_names({"l_arm_ft", "r_leg_ft"}), offset_states({"tracking", "unobservable"});
+  std::vector<msg::FtOffsetStatus> offsets{
+      {offset_names.pointers[0], offset_states.pointers[0],
+       {{35.5, -20.25, 60.0}, {1.5, -2.0, 3.0}}},
+      {offset_names.pointers[1], offset_states.pointers[1],
+       {{-70.0, 40.0, 1e-9}, {-3.0, 1.0, 4.5}}}};
+  Point(&in.ft_offsets, offsets.data(), offsets.size());
   Sample<msg::EstimatorStatus> out;
   RoundTrip(18, in, &out);
   ExpectHeader(out->header, in.header);
@@ -273,6 +280,18 @@ TEST(IdlRoundTrip, EstimatorStatus) {
   EXPECT_STREQ(out->limbs._buffer[0].name, "left_arm");
   EXPECT_STREQ(out->limbs._buffer[0].mode, "off");
   ExpectStrings(out->contact_frames, contacts.values, "contact_frames");
+  ASSERT_EQ(out->ft_offsets._length, offsets.size());
+  for (std::size_t i = 0; i < offsets.size(); ++i) {
+    const msg::FtOffsetStatus& a = out->ft_offsets._buffer[i];
+    EXPECT_STREQ(a.name, offsets[i].name);
+    EXPECT_STREQ(a.status, offsets[i].status);
+    EXPECT_EQ(a.offset.force.x, offsets[i].offset.force.x);
+    EXPECT_EQ(a.offset.force.y, offsets[i].offset.force.y);
+    EXPECT_EQ(a.offset.force.z, offsets[i].offset.force.z);
+    EXPECT_EQ(a.offset.torque.x, offsets[i].offset.torque.x);
+    EXPECT_EQ(a.offset.torque.y, offsets[i].offset.torque.y);
+    EXPECT_EQ(a.offset.torque.z, offsets[i].offset.torque.z);
+  }
 }
 
 TEST(IdlRoundTrip, Command) {
