@@ -61,6 +61,7 @@ target_sources(wbe_service PRIVATE
   dds/serve_commands.cpp
   dds/command_parser.cpp
   dds/serve_inputs.cpp
+  dds/serve_offsets.cpp
   dds/serve_outputs.cpp
   dds/serve_estimate.cpp
   dds/serve_status.cpp

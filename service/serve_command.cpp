@@ -1,9 +1,13 @@
 /// `wbe serve`: the estimation service on DDS (service/dds/serve.hpp, docs/dds.md). Runs until
-/// SIGINT or SIGTERM (service/signals.hpp), then deletes every DDS entity, prints a summary
-/// naming the signal and exits 0: stopping is how a service ends, not a failure.
+/// SIGINT or SIGTERM (service/signals.hpp), then saves the tracked F/T offsets when tracking is
+/// on and an offsets file is configured (docs/offset_tracking.md), deletes every DDS entity,
+/// prints a summary naming the signal and exits 0: stopping is how a service ends, not a
+/// failure. A failed save is the one exception: said, and exit status 1 after the summary.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -75,6 +79,17 @@ void RunServe(const ServeOptions& options) {
                  static_cast<unsigned long long>(r.file_bytes),
                  static_cast<unsigned long long>(r.lost));
   }
+  // Clean shutdown: persist the tracked offsets (save_offsets does the same on request).
+  std::string save_error;
+  if (service.offset_tracking()) {
+    try {
+      const std::filesystem::path file = service.SaveOffsets();
+      std::fprintf(stderr, "wbe serve: F/T offsets saved to %s\n", file.c_str());
+    } catch (const ConfigError& error) {
+      save_error = error.what();
+      std::fprintf(stderr, "wbe serve: F/T offsets not saved: %s\n", error.what());
+    }
+  }
   const dds::ServiceCounters& c = service.counters();
   std::uint64_t dropped = 0;
   for (const std::uint64_t d : c.dropped) {
@@ -87,6 +102,10 @@ void RunServe(const ServeOptions& options) {
                static_cast<unsigned long long>(dropped),
                static_cast<unsigned long long>(c.estimator_errors),
                static_cast<unsigned long long>(c.stale_events));
+  // No file configured is a choice (said above), not a failure; a file that cannot be written is.
+  if (!save_error.empty() && !config.estimator.offset_tracking.offsets_file.empty()) {
+    throw std::runtime_error("F/T offsets not saved: " + save_error);
+  }
 }
 
 }  // namespace

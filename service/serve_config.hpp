@@ -12,8 +12,9 @@
 namespace wbe::service {
 
 /// The topics dds.outputs accepts, relative to dds.topic_prefix.
+/// ft_offsets (docs/offset_tracking.md) defaults to dds.status_rate_hz; the others to every sample.
 inline constexpr const char* kRatedOutputs[] = {"estimate", "joint_torques", "external_torques",
-                                                "contacts"};
+                                                "contacts", "ft_offsets"};
 
 /// Setup: dds.outputs: {<topic>: {rate_hz: R}} with R >= 0.
 void ReadOutputRates(const yaml::Reader& reader, const YAML::Node& node, const std::string& path,

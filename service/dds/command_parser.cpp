@@ -18,6 +18,20 @@ std::string JoinNames(const std::vector<std::string>& names) {
   return out;
 }
 
+bool IsOffsetCommand(const std::string& command) {
+  return command == "freeze_offsets" || command == "reset_offsets" || command == "save_offsets";
+}
+
+std::optional<bool> ParseFreeze(const std::string& mode) {
+  if (mode.empty() || mode == "on") {
+    return true;
+  }
+  if (mode == "off") {
+    return false;
+  }
+  return std::nullopt;
+}
+
 CommandRequest ParseCommand(const msg::Command& c) {
   CommandRequest r;
   r.id = c.request_id;

@@ -6,6 +6,7 @@
 /// Setup-time code (commands run between samples): may allocate, never throws.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -36,6 +37,11 @@ struct CommandOutcome {
 /// then q_d per limb joint). A refusal names the limb and leaves its mode in force.
 CommandOutcome RunSetMode(core::ControlCycle& control, const std::string& limb,
                           const std::string& mode, std::span<const double> gains);
+
+/// freeze_offsets, reset_offsets, save_offsets: the online offset tracker's commands.
+bool IsOffsetCommand(const std::string& command);
+/// freeze_offsets' `mode`: "" or "on" freezes (true), "off" resumes (false); else nullopt.
+std::optional<bool> ParseFreeze(const std::string& mode);
 
 /// "a, b, c".
 std::string JoinNames(const std::vector<std::string>& names);

@@ -7,6 +7,7 @@
 #include "service/controller_setup.hpp"
 #include "service/dds/serve_commands.hpp"
 #include "service/dds/serve_inputs.hpp"
+#include "service/dds/serve_offsets.hpp"
 #include "service/dds/serve_outputs.hpp"
 #include "service/dds/serve_status.hpp"
 #include "wbe/core/control_cycle.hpp"
@@ -53,6 +54,7 @@ Topics::Topics(const DdsConfig& dds, std::vector<std::string> sensor_names)
   command_reply = prefix + "command_reply";
   setpoints_done = prefix + "setpoints_done";
   estimate = prefix + "estimate";
+  ft_offsets = prefix + "ft_offsets";
 }
 
 QosSpec InputQos(const DdsConfig& dds) {
@@ -104,6 +106,7 @@ struct Service::Impl {
   WaitSet waitset;
   ServeInputs inputs;
   ServeOutputs outputs;
+  ServeOffsets offsets;
   ServeStatus status;
   ServeCommands commands;
 
@@ -131,12 +134,14 @@ struct Service::Impl {
         waitset(participant),
         inputs(participant, topics, c, m, &waitset),
         outputs(participant, topics, c, m),
+        offsets(participant, topics, config, &cycle),
         status(participant, topics, inputs, control),
         commands(participant, topics,
                  ServeCommands::Target{config, cycle, control, [this] { ContactsChanged(); },
                                        [this]() -> const std::vector<std::string>& {
                                          return outputs.contact_names();
-                                       }},
+                                       },
+                                       &offsets},
                  &waitset) {
     ContactsChanged();
     core::SetpointGuardOptions late = c.controller.late_samples;
@@ -151,6 +156,11 @@ struct Service::Impl {
                    control.limb(l).name.c_str(), control.unavailable(l).c_str());
         }
       }
+    }
+    if (offsets.enabled()) {
+      log.Note("offset tracking on: %s%s", offsets.file().empty() ? "no offsets file" :
+               offsets.file().c_str(), offsets.file().empty() ? " (save_offsets cannot save)" :
+               offsets.loaded() ? " loaded (trusted start)" : " not found yet (first run)");
     }
     next_status = log.now();
   }
@@ -249,6 +259,7 @@ struct Service::Impl {
       outputs.PublishConsolidated(stamp, cycle.valid(), cycle.assembled().imu_fresh, out, &log);
       commands.AfterSample(&log);
       outputs.PublishEstimate(stamp, out, &log);
+      offsets.Publish(stamp, &log);
     }
     outputs.PublishDone(stamp);
     status.AddCycleTime(Seconds(std::chrono::steady_clock::now() - start));
@@ -306,7 +317,8 @@ struct Service::Impl {
     latest.stamp = joint_stamp;
     latest.t = joint_t;
     latest.stale_after = config.estimator.stale_after;
-    status.Publish(counters, latest, inputs, cycle.inputs(), cycle.output(), control, &log);
+    status.Publish(counters, latest, inputs, cycle.inputs(), cycle.output(), control, &offsets,
+                   &log);
     ++counters.status_published;
   }
 
@@ -365,5 +377,11 @@ const std::string& Service::mode(std::size_t index) const {
 const std::string& Service::controller_unavailable(std::size_t index) const {
   return impl_->control.unavailable(index);
 }
+
+bool Service::offset_tracking() const { return impl_->offsets.enabled(); }
+
+std::filesystem::path Service::SaveOffsets() { return impl_->offsets.Save(); }
+
+std::vector<core::Vec6> Service::offsets() const { return impl_->offsets.offsets(); }
 
 }  // namespace wbe::service::dds

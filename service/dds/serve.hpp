@@ -46,6 +46,7 @@ struct Topics {
   std::vector<std::string> ft;  ///< per model.sensors()
   std::string joint_torques, status, command, command_reply, setpoints_done;
   std::string estimate;  ///< the consolidated wbe/msg/Estimate (service/dds/serve_estimate.hpp)
+  std::string ft_offsets;  ///< the tracked F/T offsets (service/dds/serve_offsets.hpp)
   explicit Topics(const DdsConfig& dds, const core::Model& model);
   Topics(const DdsConfig& dds, std::vector<std::string> sensor_names);
   [[nodiscard]] std::string ExternalTorques(const std::string& limb) const {
@@ -104,6 +105,15 @@ class Service {
   [[nodiscard]] const std::string& mode(std::size_t index) const;
   /// Why limb `index` has no controller (empty: it has one).
   [[nodiscard]] const std::string& controller_unavailable(std::size_t index) const;
+
+  /// Online F/T offset tracking is on (estimator.offset_tracking.enabled).
+  [[nodiscard]] bool offset_tracking() const;
+  /// Setup-grade (between spins; `wbe serve` calls it on SIGINT/SIGTERM): saves the tracked
+  /// offsets to the offsets file atomically and returns it. Throws ConfigError with the reason
+  /// (tracking off, no file configured, cannot write).
+  std::filesystem::path SaveOffsets();
+  /// The tracked offsets, one per sensor [N, N m] (empty when tracking is off).
+  [[nodiscard]] std::vector<core::Vec6> offsets() const;
 
  private:
   struct Impl;

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cmath>
+#include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "service/dds/command_parser.hpp"
 #include "service/dds/serve.hpp"
+#include "service/dds/serve_offsets.hpp"
 
 namespace wbe::service::dds {
 
@@ -102,6 +105,17 @@ void ServeCommands::FinishCalibration(ServeLog* log) {
       }
       result << "]\n";
     }
+    // With tracking on, the tracker restarted from the calibration (EstimationCycle): persist
+    // it, so that a restart starts from it too. A failed save is said, the calibration stands.
+    ServeOffsets* tracked = target_.offsets;
+    if (tracked != nullptr && tracked->enabled() && !tracked->file().empty()) {
+      try {
+        result << "saved: " << tracked->Save().string() << "\n";
+      } catch (const std::exception& error) {
+        result << "not saved: " << error.what() << "\n";
+        log->Line(LogKey::kCommand, "calibrate_offsets: offsets not saved: %s", error.what());
+      }
+    }
     Reply(calibration_request_, "calibrate_offsets", true, "", result.str(), log);
   } catch (const std::exception& error) {
     Reply(calibration_request_, "calibrate_offsets", false, error.what(), {}, log);
@@ -188,11 +202,58 @@ void ServeCommands::HandleCommand(const msg::Command& c, ServeLog* log) {
     calibration_request_ = id;
     calibration_writer_ = request_writer_;
     // The reply comes when the samples are in (AfterSample).
+  } else if (IsOffsetCommand(command)) {
+    OffsetCommand(id, request, log);
   } else {
     Reply(id, command, false,
           "unknown command '" + command +
-              "' (expected one of calibrate_offsets, set_mode, set_contacts, get_config)",
+              "' (expected one of calibrate_offsets, set_mode, set_contacts, get_config, "
+              "freeze_offsets, reset_offsets, save_offsets)",
           {}, log);
+  }
+}
+
+void ServeCommands::OffsetCommand(std::uint64_t id, const CommandRequest& request,
+                                  ServeLog* log) {
+  const std::string& command = request.command;
+  ServeOffsets* tracked = target_.offsets;
+  if (tracked == nullptr || !tracked->enabled()) {
+    Reply(id, command, false,
+          "offset tracking is off (estimator.offset_tracking.enabled: false)", {}, log);
+    return;
+  }
+  if (target_.cycle.calibrating()) {
+    Reply(id, command, false, "an offset calibration is in progress", {}, log);
+    return;
+  }
+  try {
+    if (command == "freeze_offsets") {
+      const std::optional<bool> freeze = ParseFreeze(request.mode);
+      if (!freeze) {
+        Reply(id, command, false,
+              "freeze_offsets: mode '" + request.mode +
+                  "' is neither 'on' (or empty: freeze) nor 'off' (resume)",
+              {}, log);
+        return;
+      }
+      tracked->Freeze(*freeze);
+      Reply(id, command, true, "", *freeze ? "offsets: frozen" : "offsets: tracking", log);
+    } else if (command == "reset_offsets") {
+      const std::string start = tracked->Reset();
+      Reply(id, command, true, "",
+            std::string("offsets: reset to the start's (") +
+                (tracked->loaded() ? tracked->file().string() : "the configuration") + ")\n" +
+                start,
+            log);
+    } else {
+      const std::filesystem::path file = tracked->Save();
+      Reply(id, command, true, "",
+            "saved: " + file.string() + "\noffsets:\n" +
+                OffsetsYaml(target_.cycle.model(), tracked->offsets()),
+            log);
+    }
+  } catch (const std::exception& error) {
+    Reply(id, command, false, error.what(), {}, log);
   }
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// `wbe serve`'s commands (docs/dds.md, "Commands"): set_mode, set_contacts,
-/// calibrate_offsets (whose reply comes when its samples are in) and get_config, each run once
-/// per (writer, request_id) — a resend gets the stored reply.
+/// calibrate_offsets (whose reply comes when its samples are in), get_config, and the offset
+/// tracker's freeze_offsets, reset_offsets, save_offsets (ServeOffsets), each run once per
+/// (writer, request_id) — a resend gets the stored reply.
 ///
 /// Commands run between samples and may allocate. Setup: the constructor (throws DdsError).
 
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "service/config.hpp"
+#include "service/dds/command_parser.hpp"
 #include "service/dds/dds.hpp"
 #include "service/dds/serve_log.hpp"
 #include "service/dds/types.hpp"
@@ -22,6 +24,7 @@
 namespace wbe::service::dds {
 
 struct Topics;
+class ServeOffsets;
 
 class ServeCommands {
  public:
@@ -34,6 +37,8 @@ class ServeCommands {
     std::function<void()> contacts_changed;
     /// The active contact frames, for get_config.
     std::function<const std::vector<std::string>&()> contact_names;
+    /// The online offset tracking (saved after a calibration; its three commands).
+    ServeOffsets* offsets = nullptr;
   };
 
   ServeCommands(const Participant& participant, const Topics& topics, Target target,
@@ -61,6 +66,7 @@ class ServeCommands {
   void SetContacts(std::uint64_t id, const std::string& command,
                    const std::vector<std::string>& frames, ServeLog* log);
   void FinishCalibration(ServeLog* log);
+  void OffsetCommand(std::uint64_t id, const CommandRequest& request, ServeLog* log);
   [[nodiscard]] std::string ConfigYaml() const;
   Handled* Find(dds_instance_handle_t writer, std::uint64_t id);
   void Send(std::uint64_t id, bool success, ServeLog* log);

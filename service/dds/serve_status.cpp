@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "service/dds/serve.hpp"
+#include "service/dds/serve_offsets.hpp"
 #include "wbe/core/wire_names.hpp"
 
 namespace wbe::service::dds {
@@ -67,7 +68,7 @@ void ServeStatus::AddCycleTime(double seconds) {
 void ServeStatus::Publish(const ServiceCounters& c, const Latest& latest,
                           const ServeInputs& inputs, const core::CycleInputs& held,
                           const core::EstimatorOutput& out, const core::ControlCycle& control,
-                          ServeLog* log) {
+                          ServeOffsets* offsets, ServeLog* log) {
   status_.header.stamp = {latest.received ? latest.stamp.sec : 0,
                           latest.received ? latest.stamp.nanosec : 0u};
   status_.status_number = number_++;
@@ -129,6 +130,9 @@ void ServeStatus::Publish(const ServiceCounters& c, const Latest& latest,
   }
   for (std::size_t l = 0; l < limb_status_.size(); ++l) {
     limb_status_[l].mode = ModeString(control.mode(l));
+  }
+  if (offsets != nullptr) {
+    offsets->FillStatus(&status_);
   }
   if (writer_.Write(status_) < 0) {
     log->Line(LogKey::kPublish, "cannot publish on %s", writer_.topic_name().c_str());

@@ -1,7 +1,8 @@
 #pragma once
 /// `wbe serve`'s status message (EstimatorStatus_ on <prefix>status, docs/dds.md "Status"):
 /// the counters, per input its health, counts, age and matched writers, per limb its mode,
-/// the active contact frames and the cycle time since the previous status.
+/// the active contact frames, the cycle time since the previous status and, when offset
+/// tracking is on, each F/T sensor's offset and its tracking state (ServeOffsets).
 ///
 /// Setup: the constructor and SetContacts. Cycle: AddCycleTime, Publish.
 
@@ -20,6 +21,7 @@ namespace wbe::service::dds {
 
 struct Topics;
 struct ServiceCounters;
+class ServeOffsets;
 
 class ServeStatus {
  public:
@@ -42,7 +44,7 @@ class ServeStatus {
   /// Cycle: fills and writes the status.
   void Publish(const ServiceCounters& counters, const Latest& latest, const ServeInputs& inputs,
                const core::CycleInputs& held, const core::EstimatorOutput& out,
-               const core::ControlCycle& control, ServeLog* log);
+               const core::ControlCycle& control, ServeOffsets* offsets, ServeLog* log);
 
  private:
   Writer<msg::EstimatorStatus> writer_;

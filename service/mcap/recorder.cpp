@@ -57,6 +57,7 @@ std::vector<RecordTopic> WbeTopics(const Config& config, const core::Model& mode
           Topic<msg::WrenchStamped>(t.Contact(contact.frame), "geometry_msgs/msg/WrenchStamped"));
     }
   }
+  topics.push_back(Topic<msg::WrenchStamped>(t.ft_offsets, "geometry_msgs/msg/WrenchStamped"));
   topics.push_back(Topic<msg::Header>(t.setpoints_done, "std_msgs/msg/Header"));
   topics.push_back(Topic<msg::EstimatorStatus>(t.status, "wbe/msg/EstimatorStatus"));
   topics.push_back(Topic<msg::Command>(t.command, "wbe/msg/Command"));

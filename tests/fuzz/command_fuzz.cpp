@@ -1,14 +1,16 @@
 // The command parser of `wbe serve` (service/dds/command_parser.hpp) fed with decoded Command_
 // messages built from the fuzz bytes, run against the default configuration's limbs and
-// controllers (core::ControlCycle, as `wbe serve` builds it). Invariants: a refused set_mode
-// leaves the limb's mode; an accepted one sets the mode asked for; and the next controller
-// step on a finite estimate gives finite motor voltages within the motors' limits.
+// controllers (core::ControlCycle, as `wbe serve` builds it), and freeze_offsets' argument
+// (ParseFreeze). Invariants: a refused set_mode leaves the limb's mode; an accepted one sets
+// the mode asked for; the next controller step on a finite estimate gives finite motor voltages
+// within the motors' limits; freeze_offsets takes exactly "", "on" and "off".
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,9 +56,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   core::ControlCycle& control = setup->control;
   FuzzedDataProvider in(data, size);
   // The decoded message.
-  static const std::vector<std::string> kCommands = {"set_mode", "set_contacts", "get_config",
-                                                     "calibrate_offsets"};
-  static const std::vector<std::string> kModes = {"off", "torque", "impedance"};
+  static const std::vector<std::string> kCommands = {
+      "set_mode",       "set_contacts",  "get_config",  "calibrate_offsets",
+      "freeze_offsets", "reset_offsets", "save_offsets"};
+  static const std::vector<std::string> kModes = {"off", "torque", "impedance", "on", ""};
   std::string command = Pick(in, kCommands), limb = Pick(in, setup->limbs),
               mode = Pick(in, kModes);
   const std::uint32_t ngains = in.ConsumeIntegralInRange<std::uint32_t>(0, 16);
@@ -81,6 +84,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                     (gains.empty() || std::memcmp(request.gains.data(), gains.data(),
                                                   gains.size() * sizeof(double)) == 0),
                 "ParseCommand copies the message");
+  if (request.command == "freeze_offsets") {
+    // freeze_offsets' argument: "" or "on" freezes, "off" resumes, anything else is refused.
+    const std::optional<bool> freeze = ParseFreeze(request.mode);
+    fuzz::Require(freeze.has_value() == (request.mode.empty() || request.mode == "on" ||
+                                         request.mode == "off"),
+                  "freeze_offsets accepts exactly '', 'on' and 'off'");
+    fuzz::Require(!freeze || *freeze == (request.mode != "off"), "'off' resumes, else freezes");
+  }
+  fuzz::Require(IsOffsetCommand(request.command) ==
+                    (request.command == "freeze_offsets" || request.command == "reset_offsets" ||
+                     request.command == "save_offsets"),
+                "the offset tracker's three commands");
   if (request.command != "set_mode") {
     return 0;
   }
