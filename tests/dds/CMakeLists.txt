@@ -1,5 +1,6 @@
 # dds_test: the IDL round trip, the conversions and the DDS service (loopback only; every test
-# has its own domain id, 10..59; control_modes_test 120..139; serve_estimate_test 170..179). The
+# has its own domain id, 10..59; control_modes_test 120..139; serve_estimate_test 170..179;
+# offsets_serve_test 160..164). The
 # Python client test (40) runs docs/examples with the PyPI
 # cyclonedds package from .deps/python (scripts/setup.sh).
 add_executable(dds_test
@@ -30,6 +31,16 @@ add_test(NAME dds.python_client
 set_tests_properties(dds.python_client PROPERTIES
   ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
   TIMEOUT 300)
+
+# Online F/T offset tracking in `wbe serve` (issue 13; issue 15's kill -9 restart; domain 160):
+# convergence on a short offsets_hanging in lock-step, the offsets saved on SIGINT and by
+# save_offsets and back after a restart and after kill -9, freeze/reset, a bad offsets file.
+add_test(NAME dds.offsets_serve
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/offsets_serve_test.py
+          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 160)
+set_tests_properties(dds.offsets_serve PROPERTIES
+  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
+  TIMEOUT 600 LABELS "dds;offsets")
 
 # `wbe experiment --dds` against `wbe serve` (domain 41): identify_elbow and a short stiffness
 # run and torque_tracking, each compared with the paper's target and with the same run in-process.
