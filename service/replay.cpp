@@ -575,7 +575,8 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
     parsers.push_back(std::make_unique<ReplayLineParser>(*estimators.front()));
   }
   const EstimateWriter writer(model);
-  // --track-offsets: the online tracker after each estimate, as in core::EstimationCycle::Run.
+  // --track-offsets: the online tracker after each estimate (core::EstimateStep, as in
+  // core::EstimationCycle::Run).
   std::optional<core::OffsetTracker> tracker;
   if (options.track_offsets) {
     try {
@@ -611,11 +612,12 @@ ReplaySummary RunReplay(const ReplayOptions& options, std::istream& in,
   // Estimates one parsed slot whose ft readings, times and temperatures are filled in.
   const auto estimate = [&](Slot& slot, core::Estimator& estimator) {
     // A line's contacts override holds for that line only (EstimatorInput::contacts_override).
-    const core::Status status = estimator.Estimate(slot.sample.input, &slot.output);
-    (void)core::FinishSample(status, slot.assembled, &slot.output);
-    if (tracker && status == core::Status::kOk && slot.assembled.imu_fresh) {
-      tracker->Update(slot.sample.input.t, &estimator);  // offsets for the next line
-    }
+    // The cycle's step (core::EstimateStep): the estimate, the IMU rule and, with
+    // --track-offsets (then in order on one thread), the tracker: offsets for the next line.
+    const core::Status status =
+        core::EstimateStep(slot.sample.input, slot.assembled, &estimator,
+                           tracker ? &*tracker : nullptr, &slot.output)
+            .status;
     if (status != core::Status::kOk) {
       std::string reason = "estimator: " + std::string(core::ToString(status));
       if (status == core::Status::kIllPosed && slot.sample.has_contacts) {

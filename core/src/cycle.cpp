@@ -147,14 +147,24 @@ EstimationCycle::EstimationCycle(const Model& model, EstimatorOptions options)
   in_.ddq.setZero();
 }
 
+StepResult EstimateStep(const EstimatorInput& in, const AssembledSample& assembled,
+                        Estimator* estimator, OffsetTracker* tracker, EstimatorOutput* out) {
+  StepResult result;
+  result.status = estimator->Estimate(in, out);
+  result.valid = FinishSample(result.status, assembled, out);
+  if (tracker != nullptr && result.status == Status::kOk && assembled.imu_fresh) {
+    tracker->Update(in.t, estimator);  // offsets for the next sample
+  }
+  return result;
+}
+
 Status EstimationCycle::Run(double t, bool ddq_carried) {
   calibration_complete_ = false;
   assembled_ = inputs_.Assemble(t, ddq_carried, &in_);
-  const Status status = estimator_.Estimate(in_, &out_);
-  valid_ = FinishSample(status, assembled_, &out_);
-  if (tracker_ && status == Status::kOk && assembled_.imu_fresh) {
-    tracker_->Update(t, &estimator_);  // offsets for the next sample
-  }
+  const StepResult step =
+      EstimateStep(in_, assembled_, &estimator_, tracker_ ? &*tracker_ : nullptr, &out_);
+  const Status status = step.status;
+  valid_ = step.valid;
   if (status == Status::kOk && calibration_remaining_ > 0 && assembled_.imu_fresh) {
     (void)estimator_.AddCalibrationSample(in_);
     if (--calibration_remaining_ == 0) {

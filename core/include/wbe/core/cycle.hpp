@@ -108,6 +108,20 @@ class CycleInputs {
 /// and by front ends that estimate assembled samples on several threads (wbe replay).
 bool FinishSample(Status status, const AssembledSample& assembled, EstimatorOutput* out);
 
+/// What the estimate step gave for one assembled sample.
+struct StepResult {
+  Status status = Status::kOk;  ///< the estimator's
+  bool valid = false;           ///< estimated, with a fresh IMU and every sensor healthy
+};
+
+/// Cycle: the cycle's step for an assembled sample: the estimate, the IMU rule (FinishSample),
+/// then, when `tracker` is given and the sample was usable (status kOk, IMU fresh), the online
+/// offset tracker, which writes the offsets for the next sample into `estimator`. The one
+/// place of that order, for EstimationCycle::Run and for `wbe replay`, which assembles its
+/// samples itself (in order, then estimates them on one thread or several).
+StepResult EstimateStep(const EstimatorInput& in, const AssembledSample& assembled,
+                        Estimator* estimator, OffsetTracker* tracker, EstimatorOutput* out);
+
 /// The whole cycle: inputs, estimator, the IMU rule and the offset calibration.
 class EstimationCycle {
  public:
