@@ -62,7 +62,11 @@ ServeOffsets::ServeOffsets(const Participant& participant, const Topics& topics,
     status_[s].name = names_[s].data();
   }
   if (every_ > 0) {
-    writer_ = Writer<msg::WrenchStamped>(participant, topics.ft_offsets, OutputQos(config.dds));
+    // One sample per sensor per publication on one keyless topic: a history of one would let
+    // a slow link drop all but the last sensor's.
+    QosSpec qos = OutputQos(config.dds);
+    qos.depth = std::max(qos.depth, static_cast<int>(names_.size()));
+    writer_ = Writer<msg::WrenchStamped>(participant, topics.ft_offsets, qos);
   }
 }
 
