@@ -1,6 +1,6 @@
 # dds_test: the IDL round trip, the conversions and the DDS service (loopback only; every test
 # has its own domain id, 10..59; control_modes_test 120..139; serve_estimate_test 170..179;
-# offsets_serve_test 160..164). The
+# offsets_serve_test 160, serve_offsets_test 161..164). The
 # Python client test (40) runs docs/examples with the PyPI
 # cyclonedds package from .deps/python (scripts/setup.sh).
 add_executable(dds_test
@@ -9,6 +9,7 @@ add_executable(dds_test
   messages_test.cpp
   serve_test.cpp
   serve_estimate_test.cpp
+  serve_offsets_test.cpp
   control_modes_test.cpp
   ${PROJECT_SOURCE_DIR}/tests/service/test_util.cpp)
 target_link_libraries(dds_test PRIVATE wbe::service wbe::sim wbe::warnings
