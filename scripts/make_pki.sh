@@ -67,7 +67,8 @@ topics_xml() {
   printf '</topics>'
 }
 
-estimates=("rt/wbe/*/external_torques" "rt/wbe/joint_torques" "rt/wbe/contacts/*" "rt/wbe/status")
+estimates=("rt/wbe/*/external_torques" "rt/wbe/joint_torques" "rt/wbe/contacts/*" "rt/wbe/status"
+           "rt/wbe/ft_offsets")
 plant_channel=("rt/wbe/*/setpoints" "rt/wbe/setpoints_done")
 for id in serve sim viewer operator rig; do
   dir="${out}/${id}"
