@@ -27,6 +27,7 @@ usage: offsets_serve_test.py WBE_EXE SOURCE_DIR DOMAIN   (CYCLONEDDS_URI, PYTHON
 
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -425,6 +426,7 @@ def run_test():
     stop_sim()
     if code != 0:
         die(f"wbe serve exited with {code} on SIGINT")
+    shutil.rmtree(work, ignore_errors=True)  # kept on a failure, for its logs
     print("ok")
 
 
