@@ -68,7 +68,7 @@ topics_xml() {
 }
 
 estimates=("rt/wbe/*/external_torques" "rt/wbe/joint_torques" "rt/wbe/contacts/*" "rt/wbe/status"
-           "rt/wbe/estimate" "rt/diagnostics")
+           "rt/wbe/estimate" "rt/wbe/ft_offsets" "rt/diagnostics")
 plant_channel=("rt/wbe/*/setpoints" "rt/wbe/setpoints_done")
 for id in serve sim viewer operator rig; do
   dir="${out}/${id}"

@@ -9,6 +9,7 @@
 #include "service/dds/serve_commands.hpp"
 #include "service/dds/serve_diagnostics.hpp"
 #include "service/dds/serve_inputs.hpp"
+#include "service/dds/serve_offsets.hpp"
 #include "service/dds/serve_outputs.hpp"
 #include "service/dds/serve_status.hpp"
 #include "wbe/core/control_cycle.hpp"
@@ -55,6 +56,7 @@ Topics::Topics(const DdsConfig& dds, std::vector<std::string> sensor_names)
   command_reply = prefix + "command_reply";
   setpoints_done = prefix + "setpoints_done";
   estimate = prefix + "estimate";
+  ft_offsets = prefix + "ft_offsets";
 }
 
 QosSpec InputQos(const DdsConfig& dds) {
@@ -106,6 +108,7 @@ struct Service::Impl {
   WaitSet waitset;
   ServeInputs inputs;
   ServeOutputs outputs;
+  ServeOffsets offsets;
   ServeStatus status;
   ServeCommands commands;
   std::optional<ServeDiagnostics> diagnostics;  ///< none when dds.diagnostics.rate_hz is 0
@@ -136,12 +139,14 @@ struct Service::Impl {
         waitset(participant),
         inputs(participant, topics, c, m, &waitset),
         outputs(participant, topics, c, m),
+        offsets(participant, topics, config, &cycle),
         status(participant, topics, inputs, control),
         commands(participant, topics,
                  ServeCommands::Target{config, cycle, control, [this] { ContactsChanged(); },
                                        [this]() -> const std::vector<std::string>& {
                                          return outputs.contact_names();
-                                       }},
+                                       },
+                                       &offsets},
                  &waitset) {
     if (c.dds.diagnostics_rate_hz > 0.0) {
       diagnostics.emplace(participant, c.dds.diagnostics_topic, topics, inputs, m);
@@ -160,6 +165,11 @@ struct Service::Impl {
                    control.limb(l).name.c_str(), control.unavailable(l).c_str());
         }
       }
+    }
+    if (offsets.enabled()) {
+      log.Note("offset tracking on: %s%s", offsets.file().empty() ? "no offsets file" :
+               offsets.file().c_str(), offsets.file().empty() ? " (save_offsets cannot save)" :
+               offsets.loaded() ? " loaded (trusted start)" : " not found yet (first run)");
     }
     next_status = log.now();
     next_diagnostics = next_status;
@@ -262,6 +272,7 @@ struct Service::Impl {
       outputs.PublishConsolidated(stamp, cycle.valid(), cycle.assembled().imu_fresh, out, &log);
       commands.AfterSample(&log);
       outputs.PublishEstimate(stamp, out, &log);
+      offsets.Publish(stamp, &log);
     }
     outputs.PublishDone(stamp);
     const double cycle_time = Seconds(std::chrono::steady_clock::now() - start);
@@ -355,7 +366,8 @@ struct Service::Impl {
     latest.stamp = joint_stamp;
     latest.t = joint_t;
     latest.stale_after = config.estimator.stale_after;
-    status.Publish(counters, latest, inputs, cycle.inputs(), cycle.output(), control, &log);
+    status.Publish(counters, latest, inputs, cycle.inputs(), cycle.output(), control, &offsets,
+                   &log);
     ++counters.status_published;
   }
 
@@ -437,5 +449,11 @@ const std::string& Service::mode(std::size_t index) const {
 const std::string& Service::controller_unavailable(std::size_t index) const {
   return impl_->control.unavailable(index);
 }
+
+bool Service::offset_tracking() const { return impl_->offsets.enabled(); }
+
+std::filesystem::path Service::SaveOffsets() { return impl_->offsets.Save(); }
+
+std::vector<core::Vec6> Service::offsets() const { return impl_->offsets.offsets(); }
 
 }  // namespace wbe::service::dds

@@ -28,6 +28,7 @@ using DiagnosticStatus = diagnostic_msgs_msg_dds__DiagnosticStatus_;
 using DiagnosticArray = diagnostic_msgs_msg_dds__DiagnosticArray_;
 using InputStatus = wbe_msg_dds__InputStatus_;
 using LimbStatus = wbe_msg_dds__LimbStatus_;
+using FtOffsetStatus = wbe_msg_dds__FtOffsetStatus_;
 using EstimatorStatus = wbe_msg_dds__EstimatorStatus_;
 using Command = wbe_msg_dds__Command_;
 using CommandReply = wbe_msg_dds__CommandReply_;
