@@ -111,6 +111,13 @@ ordered_json TruthRecord(const sim::Simulation& simulation) {
     ft[model.sensors()[i].name] = Vector(truth.ft[i]);
   }
   out["ft"] = ft;
+  // The sensor model's offsets (constant + drift + random walk, no white noise): the truth an
+  // offset tracker is compared with (replay --track-offsets' "ft_offsets").
+  ordered_json ft_offsets = ordered_json::object();
+  for (std::size_t i = 0; i < model.sensors().size(); ++i) {
+    ft_offsets[model.sensors()[i].name] = Vector(s.ft_offset[i]);
+  }
+  out["ft_offsets"] = ft_offsets;
   const core::Transform& X = truth.X_world_base;
   const Eigen::Quaterniond quat(X.R);
   out["base"] = {{"frame", model.base_link()},

@@ -32,9 +32,16 @@ double Program::Value(double t) const {
 }
 
 double Push::Scale(double t) const {
-  const double s = t - start;
+  double s = t - start;
   if (s < 0.0) {
     return 0.0;
+  }
+  if (period > 0.0) {
+    const double n = std::floor(s / period);
+    if (n >= static_cast<double>(count)) {
+      return 0.0;
+    }
+    s -= n * period;
   }
   if (ramp > 0.0 && s < ramp) {
     return s / ramp;
@@ -50,6 +57,12 @@ double Push::Scale(double t) const {
 }
 
 namespace {
+
+std::string Format(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
 
 class ScenarioParser {
  public:
@@ -213,7 +226,7 @@ class ScenarioParser {
         [&](const std::string& key, const YAML::Node& x, const std::string& p) {
           if (key == "pd") {
             s->pd.enabled = true;
-            in_.ForEachKey(x, p, {"joints", "kp", "kd", "gravity_feedforward"},
+            in_.ForEachKey(x, p, {"joints", "kp", "kd", "gravity_feedforward", "setpoints"},
                         [&](const std::string& k, const YAML::Node& y, const std::string& kp) {
                           if (k == "joints") {
                             in_.ExpectSequence(y, kp);
@@ -225,6 +238,13 @@ class ScenarioParser {
                             s->pd.kp = in_.Positive(y, kp, true);
                           } else if (k == "kd") {
                             s->pd.kd = in_.Positive(y, kp, true);
+                          } else if (k == "setpoints") {
+                            in_.ForEachKey(y, kp, {},
+                                           [&](const std::string& joint, const YAML::Node& z,
+                                               const std::string& jp) {
+                                             s->pd.setpoints.push_back(
+                                                 {Name(z, jp, joint), ParseProgram(z, jp)});
+                                           });
                           } else {
                             s->pd.gravity_feedforward = in_.Bool(y, kp);
                           }
@@ -241,8 +261,12 @@ class ScenarioParser {
   Push ParsePush(const YAML::Node& v, const std::string& path) {
     Push push;
     bool has_frame = false;
+    bool has_count = false;
+    YAML::Node period_node;  // a handle (the node outlives the loop)
+    bool has_period = false;
     in_.ForEachKey(v, path,
-                   {"frame", "point", "force", "moment", "axes", "start", "duration", "ramp"},
+                   {"frame", "point", "force", "moment", "axes", "start", "duration", "ramp",
+                    "period", "count"},
                 [&](const std::string& key, const YAML::Node& x, const std::string& p) {
                   if (key == "frame") {
                     push.frame = Name(x, p, in_.String(x, p));
@@ -263,12 +287,32 @@ class ScenarioParser {
                     push.start = in_.Positive(x, p, true);
                   } else if (key == "duration") {
                     push.duration = in_.Positive(x, p, true);
+                  } else if (key == "period") {
+                    push.period = in_.Positive(x, p);
+                    period_node = x;
+                    has_period = true;
+                  } else if (key == "count") {
+                    push.count = in_.Integer(x, p, 1, std::numeric_limits<int>::max());
+                    has_count = true;
                   } else {
                     push.ramp = in_.Positive(x, p, true);
                   }
                 });
     if (!has_frame) {
       in_.Fail(v, path + ".frame", "a push needs a frame");
+    }
+    if (has_period) {
+      const double one = push.duration + 2.0 * push.ramp;
+      if (push.period < one) {
+        in_.Fail(period_node, path + ".period",
+                 "shorter than one push (duration + 2 ramp = " + Format(one) +
+                     " s): the repeats would overlap");
+      }
+      if (!has_count) {
+        push.count = std::numeric_limits<int>::max();
+      }
+    } else if (has_count && push.count != 1) {
+      in_.Fail(v, path + ".count", "a push repeated more than once needs a period");
     }
     return push;
   }

@@ -73,13 +73,17 @@ bool NoiseSpec::ideal() const {
 }
 
 NoisyChannel::NoisyChannel(const NoiseSpec& spec, std::uint64_t seed)
-    : spec_(spec), walk_(core::VecX::Zero(spec.size())), rng_(seed) {}
+    : spec_(spec),
+      walk_(core::VecX::Zero(spec.size())),
+      bias_(core::VecX::Zero(spec.size())),
+      rng_(seed) {}
 
 void NoisyChannel::Apply(double t, double dt, const Eigen::Ref<const core::VecX>& truth,
                          Eigen::Ref<core::VecX> reading) {
   const int n = spec_.size();
   for (int i = 0; i < n; ++i) {
-    double x = truth[i] + spec_.offset[i] + spec_.drift[i] * t + walk_[i];
+    bias_[i] = spec_.offset[i] + spec_.drift[i] * t + walk_[i];
+    double x = truth[i] + bias_[i];
     if (spec_.stddev[i] > 0.0) {
       x += spec_.stddev[i] * rng_.Normal();
     }

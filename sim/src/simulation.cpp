@@ -169,6 +169,15 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
   for (const Named& joint : scenario.pd.joints) {
     pd_mask_[ResolveJoint(model, joint)] = true;
   }
+  for (const JointProgram& entry : scenario.pd.setpoints) {
+    const core::JointIndex j = ResolveJoint(model, entry.joint);
+    if (!pd_mask_[j]) {
+      FailName(entry.joint, "joint '" + entry.joint.name + "' is not under the PD (" +
+                                (actuators_ ? "control.pd.joints" : "the scenario is passive") +
+                                ")");
+    }
+    setpoint_joint_.push_back(j);
+  }
   for (const ProgramEntry& entry : scenario.voltages) {
     const int k = actuators_ ? actuators_->FindMotor(entry.motor.name) : -1;
     if (k < 0) {
@@ -256,6 +265,7 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
   tau_ = VecX::Zero(nq);
   u_ = VecX::Zero(nm);
   pd_joint_ = VecX::Zero(nq);
+  pd_target_ = vartheta0_.size() == nq ? vartheta0_ : VecX::Zero(nq);
   pd_motor_ = VecX::Zero(nm);
   external_u_ = VecX::Zero(nm);
   scratch3_ = VecX::Zero(3);
@@ -264,6 +274,7 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
   sample_.dq = VecX::Zero(nq);
   sample_.ddq = VecX::Zero(nq);
   sample_.ft.assign(sensors.size(), Vec6::Zero());
+  sample_.ft_offset.assign(sensors.size(), Vec6::Zero());
   sample_.motor_encoder = VecX::Zero(nm);
   sample_.external_wrench.assign(truth_frames_.size(), Vec6::Zero());
   sample_.push_wrench.assign(scenario.pushes.size(), Vec6::Zero());
@@ -301,11 +312,15 @@ Status Simulation::Step() {
     if (scenario_.pd.enabled) {
       // Collocated: on the motor-side (transmission) position, which a stiff loop through
       // the series spring needs to stay stable; the target is the initial transmission
-      // position, so the preloaded pose is held.
+      // position, so the preloaded pose is held, plus the setpoint programs.
       const VecX& vartheta = actuators_->transmission_position();
       const VecX& vartheta_dot = actuators_->transmission_velocity();
+      for (std::size_t p = 0; p < setpoint_joint_.size(); ++p) {
+        const core::JointIndex j = setpoint_joint_[p];
+        pd_target_[j] = vartheta0_[j] + scenario_.pd.setpoints[p].program.Value(t);
+      }
       for (int j = 0; j < model_.nq(); ++j) {
-        pd_joint_[j] = pd_mask_[j] ? scenario_.pd.kp * (vartheta0_[j] - vartheta[j]) -
+        pd_joint_[j] = pd_mask_[j] ? scenario_.pd.kp * (pd_target_[j] - vartheta[j]) -
                                          scenario_.pd.kd * vartheta_dot[j]
                                    : 0.0;
       }
@@ -374,6 +389,7 @@ Status Simulation::Step() {
   for (std::size_t s = 0; s < ft_noise_.size(); ++s) {
     ft_noise_[s].Apply(t, dt, truth.ft[s], scratch6_);
     sample_.ft[s] = scratch6_;
+    sample_.ft_offset[s] = ft_noise_[s].bias();
   }
   const Vec6 imu_acc = plant.FrameProperAcceleration(imu_frame_);
   const Vec6 imu_vel = plant.FrameVelocity(imu_frame_);

@@ -80,8 +80,18 @@ TEST(SimCommand, LogsReplayInputPlusTruthIdenticallyTwice) {
     EXPECT_EQ(record["ft"]["l_arm_ft"].size(), 6U);
     EXPECT_EQ(record["base"]["proper_acceleration"].size(), 3U);
     for (const char* key : {"q", "dq", "ddq", "joint_torques", "external_joint_torques", "ft",
-                            "base", "contact_wrenches", "contacts", "pushes", "actuators"}) {
+                            "base", "contact_wrenches", "contacts", "pushes", "actuators",
+                            "ft_offsets"}) {
       EXPECT_TRUE(record["truth"].contains(key)) << key;
+    }
+    // The sensor model's offset: 0.1 + 0.01 t + a random walk (0.01 / sqrt(s)) on every
+    // channel of every sensor; the random walk over 30 ms stays far below 0.01.
+    EXPECT_EQ(record["truth"]["ft_offsets"].size(), 6U);
+    for (const auto& [sensor, offset] : record["truth"]["ft_offsets"].items()) {
+      ASSERT_EQ(offset.size(), 6U) << sensor;
+      for (const auto& value : offset) {
+        EXPECT_NEAR(value.get<double>(), 0.1 + 0.01 * record["t"].get<double>(), 0.01) << sensor;
+      }
     }
     EXPECT_NEAR(record["t"].get<double>(), 0.001 * count, 1e-9);
     ++count;

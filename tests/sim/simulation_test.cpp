@@ -142,6 +142,122 @@ TEST(Scenario, ProgramsAndPushProfiles) {
   EXPECT_EQ(push.Scale(3.3), 0.0);
 }
 
+TEST(Scenario, PeriodicPushesRepeatAndMustNotOverlap) {
+  // Every 15 s from 3 s: 2 s at full force with 0.1 s ramps, four times.
+  const Scenario s = ParseScenario(
+      "duration: 1\npushes:\n  - {frame: l_hand, force: [0, 0, -5], start: 3.0, ramp: 0.1, "
+      "duration: 2.0, period: 15.0, count: 4}\n",
+      "s.yaml");
+  ASSERT_EQ(s.pushes.size(), 1U);
+  const Push& push = s.pushes[0];
+  EXPECT_EQ(push.count, 4);
+  for (int n = 0; n < 4; ++n) {
+    const double t0 = 3.0 + 15.0 * n;
+    EXPECT_EQ(push.Scale(t0 - 0.01), 0.0) << n;
+    EXPECT_NEAR(push.Scale(t0 + 0.05), 0.5, 1e-9) << n;
+    EXPECT_EQ(push.Scale(t0 + 1.0), 1.0) << n;
+    EXPECT_NEAR(push.Scale(t0 + 2.15), 0.5, 1e-9) << n;
+    EXPECT_EQ(push.Scale(t0 + 2.3), 0.0) << n;
+  }
+  EXPECT_EQ(push.Scale(3.0 + 15.0 * 4 + 1.0), 0.0) << "a fifth push: count is 4";
+  // Without a count, a period repeats for the whole run.
+  const Scenario forever = ParseScenario(
+      "duration: 1\npushes:\n  - {frame: l_hand, force: [1, 0, 0], duration: 1.0, period: 2.0}\n",
+      "s.yaml");
+  EXPECT_EQ(forever.pushes[0].Scale(1000.5), 1.0);
+  EXPECT_EQ(forever.pushes[0].Scale(1001.5), 0.0);
+  // Overlapping repeats and a count without a period are errors naming the key.
+  EXPECT_EQ(ScenarioError("duration: 1\npushes:\n  - {frame: l_hand, force: [1, 0, 0], "
+                          "duration: 2.0, ramp: 0.5, period: 2.5}\n"),
+            "s.yaml:3:73: pushes[0].period: shorter than one push (duration + 2 ramp = 3 s): "
+            "the repeats would overlap");
+  EXPECT_NE(ScenarioError("duration: 1\npushes:\n  - {frame: l_hand, force: [1, 0, 0], "
+                          "duration: 2.0, count: 3}\n")
+                .find("pushes[0].count: a push repeated more than once needs a period"),
+            std::string::npos);
+}
+
+TEST(Simulation, PdSetpointProgramsMoveTheJoints) {
+  // A 0.4 rad, 0.5 Hz sine on the left elbow's PD target: the joint follows it (the PD acts
+  // on the motor side, through the series spring, so with lag and some error), the other
+  // joints stay where they were; an unknown joint or one outside the PD is an error.
+  Scenario s = ParseScenario(
+      "duration: 2.0\nbase: {mode: fixed, position: [0, 0, 0.6]}\n"
+      "initial_pose: {l_elbow: 0.9, r_elbow: 0.9}\n"
+      "control:\n  pd:\n    kp: 40.0\n    kd: 0.5\n"
+      "    setpoints:\n      l_elbow: {type: sine, amplitude: 0.4, frequency: 0.5}\n",
+      "s.yaml", test::SourcePath("config/scenarios"));
+  ASSERT_EQ(s.pd.setpoints.size(), 1U);
+  Simulation simulation(Icub(), s, &Shipped());
+  const core::JointIndex elbow = Icub().JointIndexOf("l_elbow");
+  const core::JointIndex right = Icub().JointIndexOf("r_elbow");
+  double lo = 1e9, hi = -1e9, worst = 0.0, right_moved = 0.0;
+  while (!simulation.done()) {
+    ASSERT_EQ(simulation.Step(), core::Status::kOk);
+    const double t = simulation.sample().t;
+    const double q = simulation.truth().q[elbow];
+    lo = std::min(lo, q);
+    hi = std::max(hi, q);
+    worst = std::max(worst, std::abs(q - (0.9 + 0.4 * std::sin(M_PI * t))));
+    right_moved = std::max(right_moved, std::abs(simulation.truth().q[right] - 0.9));
+  }
+  EXPECT_GT(hi - lo, 0.6) << "the elbow swings through most of the 0.8 rad of the program";
+  EXPECT_LT(worst, 0.15) << "and follows it";
+  EXPECT_LT(right_moved, 0.02) << "the other elbow is held";
+  EXPECT_NE(ScenarioError("duration: 1\ncontrol:\n  pd:\n    kp: 1\n    setpoints:\n"
+                          "      l_elbw: {type: sine, amplitude: 0.1}\n")
+                .find("s.yaml:6:15: control.pd.setpoints.l_elbw: model 'iCub' has no moving "
+                      "joint 'l_elbw'"),
+            std::string::npos);
+  EXPECT_NE(ScenarioError("duration: 1\ncontrol:\n  pd:\n    kp: 1\n    joints: [r_elbow]\n"
+                          "    setpoints:\n      l_elbow: {type: sine, amplitude: 0.1}\n")
+                .find("control.pd.setpoints.l_elbow: joint 'l_elbow' is not under the PD"),
+            std::string::npos);
+}
+
+TEST(Simulation, FtOffsetTruthIsTheReadingsBiasWithoutTheNoise) {
+  // Offset + drift + random walk and white noise on every F/T sensor: the sample's ft_offset is
+  // exactly reading - truth - noise, so with the white noise off it is reading - truth; it
+  // starts at the constant offset, its drift part is the rate times t, and the rest is a random
+  // walk of the given density.
+  Scenario s = LoadScenario(ScenarioPath("static_pose"));
+  s.duration = 0.5;
+  s.sensors.ft.offset = (Vec6() << 20, -30, 40, 1, -2, 3).finished();
+  s.sensors.ft.drift.setConstant(1.0 / 60.0);
+  s.sensors.ft.random_walk.setConstant(0.05);
+  Simulation simulation(Icub(), s, &Shipped());
+  double walk_max = 0.0;
+  while (!simulation.done()) {
+    ASSERT_EQ(simulation.Step(), core::Status::kOk);
+    const SimSample& sample = simulation.sample();
+    for (std::size_t k = 0; k < sample.ft.size(); ++k) {
+      ASSERT_TRUE(Near(sample.ft[k] - simulation.truth().ft[k], sample.ft_offset[k], 1e-9)) << k;
+      const Vec6 walk = sample.ft_offset[k] - s.sensors.ft.offset -
+                        s.sensors.ft.drift * sample.t;
+      if (sample.step == 0) {
+        ASSERT_TRUE(Near(walk, Vec6::Zero(), 1e-12)) << "the walk starts at zero";
+      }
+      // 6 sigma of the walk at t bounds it (36 channels, 500 steps).
+      ASSERT_LT(walk.cwiseAbs().maxCoeff(), 6.0 * 0.05 * std::sqrt(sample.t) + 1e-12);
+      walk_max = std::max(walk_max, walk.cwiseAbs().maxCoeff());
+    }
+  }
+  EXPECT_GT(walk_max, 0.01) << "the random walk is in the truth";
+  // With white noise on, reading - truth - ft_offset is that noise.
+  s.sensors.ft.stddev.setConstant(0.2);
+  Simulation noisy(Icub(), s, &Shipped());
+  double sq = 0.0;
+  int n = 0;
+  while (!noisy.done()) {
+    ASSERT_EQ(noisy.Step(), core::Status::kOk);
+    const SimSample& sample = noisy.sample();
+    const Vec6 e = sample.ft[0] - noisy.truth().ft[0] - sample.ft_offset[0];
+    sq += e.squaredNorm();
+    n += 6;
+  }
+  EXPECT_NEAR(std::sqrt(sq / n), 0.2, 0.02);
+}
+
 /// Runs a scenario for `steps` and returns every sample's bytes (for determinism).
 std::string RunBytes(const Scenario& scenario, int steps) {
   Simulation simulation(Icub(), scenario, &Shipped());

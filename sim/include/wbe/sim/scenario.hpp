@@ -47,12 +47,21 @@ struct Push {
   double start = 0.0;                      ///< [s]
   double duration = 0.0;                   ///< [s] at full force, after the ramp up
   double ramp = 0.0;                       ///< [s] linear ramp up before and down after
+  /// [s] > 0: the push repeats every period from `start` (at least duration + 2 ramp); 0: once.
+  double period = 0.0;
+  int count = 1;  ///< pushes in all (with a period; default: unlimited)
   /// Cycle: the profile scale in [0, 1] at time t.
   [[nodiscard]] double Scale(double t) const;
 };
 
 struct ProgramEntry {
   Named motor;
+  Program program;
+};
+
+/// A program on a joint: the PD's setpoint offset [rad] (control.pd.setpoints).
+struct JointProgram {
+  Named joint;
   Program program;
 };
 
@@ -65,6 +74,9 @@ struct PdControl {
   double kd = 0.0;  ///< [V s/rad]
   /// Adds the voltage that holds the initial pose against gravity at stall.
   bool gravity_feedforward = true;
+  /// Programs added to the target (the initial motor-side position) of these joints [rad]:
+  /// the joint is moved through a trajectory instead of held.
+  std::vector<JointProgram> setpoints;
 };
 
 struct SensorNoise {

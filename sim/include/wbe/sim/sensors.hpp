@@ -49,10 +49,14 @@ class NoisyChannel {
   void Apply(double t, double dt, const Eigen::Ref<const core::VecX>& truth,
              Eigen::Ref<core::VecX> reading);
   [[nodiscard]] int size() const { return spec_.size(); }
+  /// The last Apply's bias per channel: offset + drift t + random walk (no white noise, before
+  /// quantisation and saturation).
+  [[nodiscard]] const core::VecX& bias() const { return bias_; }
 
  private:
   NoiseSpec spec_;
   core::VecX walk_;
+  core::VecX bias_;
   Rng rng_;
 };
 

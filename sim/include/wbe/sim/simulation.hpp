@@ -38,6 +38,10 @@ struct SimSample {
   std::vector<Vec6> external_wrench;
   /// Per scenario push: its wrench at the push frame's origin, in the frame's coordinates.
   std::vector<Vec6> push_wrench;
+  /// Per F/T sensor (model.sensors() order): the sensor model's offset at t, constant + drift t
+  /// + random walk, without the white noise: ft - truth ft - noise, what a perfect offset
+  /// tracker would subtract (URDF frame and direction).
+  std::vector<Vec6> ft_offset;
   // --- actuator state at t ---
   VecX voltage, current, rotor_angle, rotor_velocity;  ///< per motor
   VecX spring_torque, transmission_position;           ///< per joint
@@ -79,9 +83,10 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t total_steps_ = 0;
   VecX q0_, vartheta0_, preload_, feedforward_, q_now_, dq_now_, q_next_, dq_next_, tau_, u_,
-      pd_joint_, pd_motor_, external_u_;
+      pd_joint_, pd_target_, pd_motor_, external_u_;
   std::vector<bool> pd_mask_;
   std::vector<int> program_motor_;
+  std::vector<core::JointIndex> setpoint_joint_;  ///< per scenario.pd.setpoints entry
   std::vector<FrameIndex> push_frame_;
   std::vector<FrameIndex> truth_frames_;
   std::vector<FrameIndex> body_frame_;
