@@ -18,7 +18,8 @@ void ReadOffsetTracking(const yaml::Reader& reader, const YAML::Node& node,
   reader.ForEachKey(
       node, path,
       {"enabled", "time_constant", "contact_threshold", "noise_force", "noise_torque",
-       "hold_after_contact", "unobservable_after", "track_drift", "supports", "offsets_file"},
+       "hold_after_contact", "unobservable_after", "track_drift", "supports", "offsets_file",
+       "discard_before_contact"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "enabled") {
           o.enabled = reader.Bool(value, key_path);
@@ -36,6 +37,8 @@ void ReadOffsetTracking(const yaml::Reader& reader, const YAML::Node& node,
           o.unobservable_after = reader.Positive(value, key_path);
         } else if (key == "track_drift") {
           o.track_drift = reader.Bool(value, key_path);
+        } else if (key == "discard_before_contact") {
+          o.discard_before_contact = reader.Positive(value, key_path, /*allow_zero=*/true);
         } else if (key == "supports") {
           std::vector<yaml::Location> where;
           o.supports.clear();

@@ -53,6 +53,12 @@ OffsetTracker::OffsetTracker(const Model& model, const OffsetTrackingOptions& op
   CheckPositive(options.hold_after_contact, "hold_after_contact", true);
   CheckPositive(options.unobservable_after, "unobservable_after");
   CheckPositive(sample_period, "sample_period");
+  CheckPositive(options.discard_before_contact, "discard_before_contact", true);
+  if (options.discard_before_contact > 10000.0 * sample_period) {
+    throw EstimatorError("offset tracking: discard_before_contact (" +
+                         std::to_string(options.discard_before_contact) +
+                         " s) must be at most 10000 sample periods");
+  }
   if (options.time_constant < 10.0 * sample_period) {
     throw EstimatorError("offset tracking: time_constant (" +
                          std::to_string(options.time_constant) +
@@ -112,6 +118,16 @@ OffsetTracker::OffsetTracker(const Model& model, const OffsetTrackingOptions& op
   }
   steady_count_ = k;
 
+  // Room for twice the samples of the span at the nominal period (a full ring applies its
+  // oldest early).
+  pending_capacity_ =
+      2 + 2 * static_cast<int>(std::ceil(options.discard_before_contact / sample_period));
+  pending_t_.assign(static_cast<std::size_t>(ns * pending_capacity_), 0.0);
+  pending_m_.assign(static_cast<std::size_t>(ns * pending_capacity_), Vec6::Zero());
+  pending_head_.assign(static_cast<std::size_t>(ns), 0);
+  pending_count_.assign(static_cast<std::size_t>(ns), 0);
+  filter_offset_.assign(static_cast<std::size_t>(ns), Vec6::Zero());
+  filter_time_.assign(static_cast<std::size_t>(ns), 0.0);
   sensors_.assign(static_cast<std::size_t>(ns), SensorOffset{});
   rejected_since_.assign(static_cast<std::size_t>(ns), kNaN);
   hold_until_.assign(static_cast<std::size_t>(ns), -std::numeric_limits<double>::infinity());
@@ -168,11 +184,42 @@ void OffsetTracker::Gains(double accepted, double* g, double* h) const {
   *h = options_.track_drift ? std::max(*h, beta_) : 0.0;
 }
 
+Vec6 OffsetTracker::Predicted(int k, double t) const {
+  const auto i = static_cast<std::size_t>(k);
+  return filter_offset_[i] + sensors_[i].drift * std::max(0.0, t - filter_time_[i]);
+}
+
+double OffsetTracker::PredictionVariance(double accepted, double horizon) const {
+  // The least-squares fit of n equally spaced samples of variance R: the mean has variance
+  // R / n; the line (offset at the last sample o, drift d) has P_oo = 2 (2n - 1) / (n (n + 1)),
+  // P_od T = 6 / (n (n + 1)), P_dd T^2 = 12 / (n (n^2 - 1)) (times R), so its prediction m
+  // periods ahead has P_oo + 2 m P_od T + m^2 P_dd T^2. Beyond the steady count the fading
+  // memory keeps about the steady count's samples (accepted is capped there).
+  const double n = accepted;
+  if (!options_.track_drift) {
+    return n < 1.0 ? std::numeric_limits<double>::infinity() : 1.0 / n;
+  }
+  if (n < 2.0) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const double m = std::max(0.0, horizon) / period_;
+  return 2.0 * (2.0 * n - 1.0) / (n * (n + 1.0)) + 12.0 * m / (n * (n + 1.0)) +
+         12.0 * m * m / (n * (n * n - 1.0));
+}
+
 void OffsetTracker::Update(double t, Estimator* estimator) {
   if (frozen_) {
     return;
   }
-  const double dt = started_ ? std::max(0.0, t - last_t_) : 0.0;
+  if (!started_) {
+    // The first sample (or the first after a freeze or a reset): the filter starts from the
+    // offsets as they are, at t, with nothing queued (no drift extrapolated over a gap).
+    for (std::size_t i = 0; i < sensors_.size(); ++i) {
+      filter_offset_[i] = sensors_[i].offset;
+      filter_time_[i] = t;
+      pending_count_[i] = 0;
+    }
+  }
   last_t_ = t;
   started_ = true;
   for (std::size_t i = 0; i < sensors_.size(); ++i) {
@@ -180,34 +227,48 @@ void OffsetTracker::Update(double t, Estimator* estimator) {
     SensorOffset& s = sensors_[i];
     // The offset the estimator subtracted in this sample.
     const Vec6 used = s.offset;
-    s.offset += s.drift * dt;  // predicted to t
     s.test = 0.0;
     Vec6 z;
     if (leaf_[i] != kNone && !supported_[i] &&
         estimator->OffsetInnovation(leaf_[i], k, &z)) {
-      // z was measured against `used`; against the prediction it is z - (offset - used).
-      UpdateSensor(k, t, z - (s.offset - used));
+      // z was measured against `used`: used + z is the offset observed (+ noise, + contact).
+      UpdateSensor(k, t, used + z);
     }
+    s.offset = Predicted(k, t);
     (void)estimator->SetOffset(k, s.offset);
   }
 }
 
-void OffsetTracker::UpdateSensor(int k, double t, const Vec6& r) {
+void OffsetTracker::Apply(int k, double t_m, const Vec6& m) {
   const auto i = static_cast<std::size_t>(k);
   SensorOffset& s = sensors_[i];
+  const Vec6 predicted = Predicted(k, t_m);
+  const Vec6 e = m - predicted;
   double g = 0.0, h = 0.0;
   Gains(s.accepted, &g, &h);
-  // Chi-square of the innovation: per axis variance R + P, P = R g / (1 - g) (exact for the
-  // running mean; an approximation for the line fit). g = 1: no estimate yet, always accept.
+  filter_offset_[i] = predicted + g * e;
+  filter_time_[i] = std::max(filter_time_[i], t_m);
+  s.drift += (h / period_) * e;
+  s.accepted = std::min(s.accepted + 1.0, steady_count_);
+}
+
+void OffsetTracker::UpdateSensor(int k, double t, const Vec6& m) {
+  const auto i = static_cast<std::size_t>(k);
+  SensorOffset& s = sensors_[i];
+  const Vec6 r = m - Predicted(k, t);
+  // Chi-square of the innovation: per axis variance R (1 + f), f R the variance of the
+  // prediction (PredictionVariance). No estimate yet (f infinite): always accept.
+  const double f = PredictionVariance(s.accepted, t - filter_time_[i]);
   double chi2 = 0.0;
-  if (g < 1.0) {
+  if (std::isfinite(f)) {
     for (int a = 0; a < 6; ++a) {
-      chi2 += r[a] * r[a] * (1.0 - g) / noise_var_[a];
+      chi2 += r[a] * r[a] / (noise_var_[a] * (1.0 + f));
     }
   }
   s.test = chi2;
   if (chi2 > options_.contact_threshold) {
     s.contact = true;
+    pending_count_[i] = 0;  // the span before the contact is its rising edge: never learnt
     hold_until_[i] = t + options_.hold_after_contact;
     if (std::isnan(rejected_since_[i])) {
       rejected_since_[i] = t;
@@ -223,9 +284,33 @@ void OffsetTracker::UpdateSensor(int k, double t, const Vec6& r) {
     return;
   }
   s.status = OffsetStatus::kTracking;
-  s.offset += g * r;
-  s.drift += (h / period_) * r;
-  s.accepted = std::min(s.accepted + 1.0, steady_count_);
+  if (s.accepted < options_.discard_before_contact / period_ && pending_count_[i] == 0) {
+    // Warming up (fewer accepted samples than the span holds): the test accepts nearly
+    // anything yet, and a queue would only delay the first estimate; applied at once.
+    Apply(k, t, m);
+    return;
+  }
+  const int base = k * pending_capacity_;
+  if (pending_count_[i] == pending_capacity_) {  // full (samples faster than nominal)
+    const int slot = base + pending_head_[i];
+    Apply(k, pending_t_[static_cast<std::size_t>(slot)], pending_m_[static_cast<std::size_t>(slot)]);
+    pending_head_[i] = (pending_head_[i] + 1) % pending_capacity_;
+    --pending_count_[i];
+  }
+  const int tail = base + (pending_head_[i] + pending_count_[i]) % pending_capacity_;
+  pending_t_[static_cast<std::size_t>(tail)] = t;
+  pending_m_[static_cast<std::size_t>(tail)] = m;
+  ++pending_count_[i];
+  // Apply what has been clear of contacts for discard_before_contact.
+  while (pending_count_[i] > 0) {
+    const auto slot = static_cast<std::size_t>(base + pending_head_[i]);
+    if (pending_t_[slot] > t - options_.discard_before_contact) {
+      break;
+    }
+    Apply(k, pending_t_[slot], pending_m_[slot]);
+    pending_head_[i] = (pending_head_[i] + 1) % pending_capacity_;
+    --pending_count_[i];
+  }
 }
 
 }  // namespace wbe::core

@@ -224,6 +224,42 @@ TEST_F(OffsetTrackingTest, AStepPushDoesNotMoveTheOffsets) {
   }
 }
 
+TEST_F(OffsetTrackingTest, ARampedPushSoonAfterAStartIsNotLearnt) {
+  // An untrusted start, then 0.4 s later an 8 N push ramped up over 0.1 s on the left hand, held
+  // 1 s. Its rising edge stays below the contact test for a few samples; early on the line
+  // fit's gains are large (0.01 for the offset, 0.04 /s per N for the drift at 400 samples), so
+  // a tracker that learnt those samples would carry a false drift through the push. Queued
+  // for discard_before_contact (0.1 s) and dropped at the rejection, they are never learnt.
+  // White noise off: what is left is the edge's effect alone (the offsets are exact otherwise).
+  world_.noise_force_ = world_.noise_torque_ = 0.0;
+  Vec6 push;
+  push << 0.0, 0.0, -8.0, 0.0, 0.0, 0.0;
+  const FrameIndex hand = model_.FrameIndexOf("l_hand");
+  const int l_arm = static_cast<int>(*model_.FindSensor("l_arm_ft"));
+  auto run = [&](double discard) {
+    EstimationCycle cycle(model_, OptionsWithFrames(kFiveContacts));
+    OffsetTrackingOptions options = Tracking();
+    options.discard_before_contact = discard;
+    cycle.EnableOffsetTracking(options, /*trusted=*/false);
+    double worst = 0.0;
+    for (int k = 0; k < 1600; ++k) {
+      const double t = k * kPeriod;
+      const double scale = t < 0.4 ? 0.0 : std::min(1.0, (t - 0.4) / 0.1);
+      world_.Sample(t, scale > 0.0 ? hand : kNone, scale * push, &cycle);
+      EXPECT_EQ(cycle.Run(t, true), Status::kOk);
+      if (t >= 0.01) {  // the first samples set the offsets (an untrusted start)
+        worst = std::max(worst, Error(cycle, l_arm, t).first);
+      }
+    }
+    EXPECT_TRUE(cycle.offset_tracker()->sensors()[l_arm].contact) << "the push is seen";
+    return worst;
+  };
+  const double discarded = run(0.1);
+  const double learnt = run(0.0);
+  EXPECT_LT(discarded, 0.01) << "the edge is dropped";
+  EXPECT_GT(learnt, 0.1) << "learning the edge moves the offset (the reason for the queue)";
+}
+
 TEST_F(OffsetTrackingTest, ASupportedSensorIsReportedUnobservableAndKeepsItsOffset) {
   EstimatorOptions options = OptionsWithFrames(kFiveContacts);
   options.ft.assign(4, FtPreprocessing{});
@@ -305,6 +341,14 @@ TEST_F(OffsetTrackingTest, BadOptionsAreSetupErrorsNamingTheOption) {
   o = Tracking();
   o.supports = {"l_sol"};
   EXPECT_NE(error(o).find("support 'l_sol'"), std::string::npos);
+  o = Tracking();
+  o.discard_before_contact = -0.1;
+  EXPECT_NE(error(o).find("discard_before_contact must be a finite number >= 0"),
+            std::string::npos);
+  o.discard_before_contact = 20.0;  // 20000 periods
+  EXPECT_NE(error(o).find("at most 10000 sample periods"), std::string::npos);
+  o.discard_before_contact = 0.0;
+  EXPECT_EQ(error(o), "");
 }
 
 TEST_F(OffsetTrackingTest, TheCycleWithTrackingNeverAllocates) {

@@ -42,6 +42,11 @@ struct OffsetTrackingOptions {
   /// [s] rejected without a break for this long: the sensor is reported unobservable.
   double unobservable_after = 5.0;
   bool track_drift = true;  ///< false: offsets only (the drift state stays 0)
+  /// [s] an accepted sample updates the filter only this long after it was taken, and is
+  /// dropped when a sample of that span is rejected: the rising edge of a push, below the
+  /// test's threshold, is never learnt (the published offset is the filter's, predicted to t).
+  /// 0: every accepted sample updates at once. At most 10000 sample periods.
+  double discard_before_contact = 0.1;
   /// Frames through which the world holds the robot (e.g. l_sole and r_sole when standing): a
   /// sensor whose leaf sub-model holds one is unobservable.
   std::vector<std::string> supports;
@@ -86,8 +91,16 @@ class OffsetTracker {
   [[nodiscard]] const OffsetTrackingOptions& options() const { return options_; }
 
  private:
-  /// Cycle: the test and the update of sensor k with innovation z (after prediction).
-  void UpdateSensor(int k, double t, const Vec6& z);
+  /// Cycle: the test of sensor k's offset observation m (= offset + noise when contact-free)
+  /// at t, and the queueing of an accepted one.
+  void UpdateSensor(int k, double t, const Vec6& m);
+  /// Cycle: the filter update of sensor k with its observation m taken at t_m.
+  void Apply(int k, double t_m, const Vec6& m);
+  /// Cycle: the variance of the filter's prediction `horizon` [s] past its last observation,
+  /// in units of the noise variance R, after `accepted` samples (infinite: no estimate yet).
+  [[nodiscard]] double PredictionVariance(double accepted, double horizon) const;
+  /// Cycle: the filter's offset of sensor k predicted to t.
+  [[nodiscard]] Vec6 Predicted(int k, double t) const;
   /// Cycle: the line-fit gains (offset, drift) after `accepted` samples, floored at steady state.
   void Gains(double accepted, double* g, double* h) const;
 
@@ -97,6 +110,14 @@ class OffsetTracker {
   std::vector<char> supported_;   ///< per sensor: its leaf sub-model holds a support frame
   std::vector<double> rejected_since_;  ///< per sensor: start of the current rejection, or NaN
   std::vector<double> hold_until_;      ///< per sensor: no update before this time [s]
+  /// Per sensor: the filter's offset at filter_time_ (the last applied observation's time).
+  std::vector<Vec6> filter_offset_;
+  std::vector<double> filter_time_;
+  /// Per sensor, a ring of accepted observations not applied yet (discard_before_contact).
+  int pending_capacity_ = 1;
+  std::vector<double> pending_t_;  ///< [sensor * capacity + slot]
+  std::vector<Vec6> pending_m_;
+  std::vector<int> pending_head_, pending_count_;
   Vec6 noise_var_ = Vec6::Zero();  ///< per axis R [N^2, (N m)^2]
   double alpha_ = 0.0, beta_ = 0.0;  ///< steady-state gains
   double steady_count_ = 0.0;        ///< accepted-sample count where the gains reach them
