@@ -11,6 +11,9 @@ if(WBE_BUILD_SERVICE)
   list(APPEND wbe_test_modules replay service control dds scenarios pipeline security faults
        mcap)
 endif()
+if(WBE_BUILD_SERVICE AND WBE_BUILD_SIM)
+  list(APPEND wbe_test_modules offsets)  # wbe sim -> wbe replay --track-offsets
+endif()
 foreach(module ${wbe_test_modules})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
