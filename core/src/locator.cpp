@@ -104,21 +104,26 @@ namespace {
 
 }  // namespace
 
-bool FirstEntry(const LinkSurface& surface, const Vec3& p0, const Vec3& d, double* t_entry,
-                double* cos_entry) {
+namespace {
+
+/// Walks the tree of `surface` along the line p0 + t d (body frame) and calls
+/// visit(triangle, t, d . n) for every triangle the line crosses (either side) whose box the
+/// line meets at some t' <= bound(); `bound` may shrink as the walk goes (the first entry).
+/// kEntriesOnly: only triangles the line enters (d . n < 0), skipped before the intersection.
+template <bool kEntriesOnly, class Bound, class Visit>
+void ForEachCrossing(const LinkSurface& surface, const Vec3& p0, const Vec3& d, Bound bound,
+                     Visit visit) {
   if (surface.nodes.empty()) {
-    return false;
+    return;
   }
   const Vec3 inv_d = d.cwiseInverse();
-  double best = std::numeric_limits<double>::infinity();
-  double best_cos = 0.0;
   std::array<int, 64> stack{};
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const LinkSurface::Node& node = surface.nodes[static_cast<std::size_t>(stack[--top])];
     double t_near = 0.0;
-    if (!LineBox(p0, inv_d, node.min, node.max, &t_near) || t_near > best) {
+    if (!LineBox(p0, inv_d, node.min, node.max, &t_near) || t_near > bound()) {
       continue;
     }
     if (node.count == 0) {
@@ -131,8 +136,8 @@ bool FirstEntry(const LinkSurface& surface, const Vec3& p0, const Vec3& d, doubl
     }
     for (int i = node.first; i < node.first + node.count; ++i) {
       const int tri = surface.order[static_cast<std::size_t>(i)];
-      const Vec3& n = surface.normals[static_cast<std::size_t>(tri)];
-      if (!(n.dot(d) < 0.0)) {
+      const double dn = surface.normals[static_cast<std::size_t>(tri)].dot(d);
+      if (kEntriesOnly && !(dn < 0.0)) {
         continue;  // an exit (or degenerate): the force would pull
       }
       // Moller-Trumbore on the infinite line.
@@ -155,13 +160,25 @@ bool FirstEntry(const LinkSurface& surface, const Vec3& p0, const Vec3& d, doubl
       if (v < 0.0 || u + v > 1.0) {
         continue;
       }
-      const double t = e2.dot(qv) * inv;
-      if (t < best) {
-        best = t;
-        best_cos = -n.dot(d);
-      }
+      visit(tri, e2.dot(qv) * inv, dn);
     }
   }
+}
+
+}  // namespace
+
+bool FirstEntry(const LinkSurface& surface, const Vec3& p0, const Vec3& d, double* t_entry,
+                double* cos_entry) {
+  double best = std::numeric_limits<double>::infinity();
+  double best_cos = 0.0;
+  ForEachCrossing<true>(
+      surface, p0, d, [&] { return best; },
+      [&](int /*tri*/, double t, double dn) {
+        if (t < best) {
+          best = t;
+          best_cos = -dn;
+        }
+      });
   if (best == std::numeric_limits<double>::infinity()) {
     return false;
   }
@@ -172,11 +189,21 @@ bool FirstEntry(const LinkSurface& surface, const Vec3& p0, const Vec3& d, doubl
   return true;
 }
 
+bool CrossesWithin(const LinkSurface& surface, const Vec3& p0, const Vec3& d, double t_min,
+                   double t_max) {
+  bool hit = false;
+  ForEachCrossing<false>(
+      surface, p0, d, [&] { return hit ? -std::numeric_limits<double>::infinity() : t_max; },
+      [&](int /*tri*/, double t, double /*dn*/) { hit = hit || (t >= t_min && t <= t_max); });
+  return hit;
+}
+
 void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residual_base,
                             double t, LocatedContact* out) {
   Slot& slot = slots_[static_cast<std::size_t>(slot_index)];
   out->sub_model = slot.sub_model;
   out->candidate_count = 0;
+  out->entry_count = 0;
   out->link = kNone;
   out->body = kNone;
   const Vec3 f = residual_base.head<3>();
@@ -186,6 +213,7 @@ void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residu
   out->moment_error = fn > 0.0 ? std::abs(m.dot(f)) / fn : 0.0;
   if (!(fn >= options_.min_force)) {
     out->status = LocationStatus::kNoForce;
+    slot.has_last = false;  // released: the next contact is a new one
     return;
   }
   if (!(out->moment_error <= options_.consistency_tolerance)) {
@@ -196,11 +224,16 @@ void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residu
   const Vec3 d = f / fn;
   const Vec3 p0 = f.cross(m) / (fn * fn);
   const LinkSurfaces& surfaces = *options_.surfaces;
-  // Every link the line enters, with the parameter along the line of its first entry.
-  std::array<double, kMaxCandidates> cand_t{};
-  std::array<BodyIndex, kMaxCandidates> cand_body{};
-  std::array<Vec3, kMaxCandidates> cand_point{};  // body frame
-  std::array<double, kMaxCandidates> cand_cos{};  // -d . n at the entry
+  // Every entry of the line into a link surface with the force inside the friction cone, in
+  // the order along the force (a link the line enters twice, as a concave thigh, has two).
+  struct Entry {
+    double t = 0.0;
+    double cos = 0.0;  // -d . n
+    BodyIndex body = kNone;
+    FrameIndex link = kNone;
+    Vec3 point = Vec3::Zero();  // body frame
+  };
+  std::array<Entry, kMaxEntries> entries{};
   const double min_cos = std::cos(options_.friction_angle_deg * 3.14159265358979323846 / 180.0);
   int count = 0;
   for (std::size_t k = 0; k < slot.bodies.size(); ++k) {
@@ -210,42 +243,41 @@ void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residu
     const Vec3 d_b = X.R.transpose() * d;
     for (int si : slot.surfaces[k]) {
       const LinkSurface& s = surfaces.links[static_cast<std::size_t>(si)];
-      double te = 0.0;
-      double ce = 0.0;
-      if (!FirstEntry(s, p0_b, d_b, &te, &ce) || ce < min_cos) {
-        continue;  // no entry, or one outside the friction cone
-      }
-      // Keep the candidates sorted by te (the first entry along the force first).
-      int at = std::min(count, kMaxCandidates - 1);
-      if (count == kMaxCandidates && te >= cand_t[static_cast<std::size_t>(at)]) {
-        continue;
-      }
-      while (at > 0 && cand_t[static_cast<std::size_t>(at - 1)] > te) {
-        cand_t[static_cast<std::size_t>(at)] = cand_t[static_cast<std::size_t>(at - 1)];
-        cand_body[static_cast<std::size_t>(at)] = cand_body[static_cast<std::size_t>(at - 1)];
-        cand_point[static_cast<std::size_t>(at)] = cand_point[static_cast<std::size_t>(at - 1)];
-        cand_cos[static_cast<std::size_t>(at)] = cand_cos[static_cast<std::size_t>(at - 1)];
-        out->candidates[static_cast<std::size_t>(at)] =
-            out->candidates[static_cast<std::size_t>(at - 1)];
-        --at;
-      }
-      cand_t[static_cast<std::size_t>(at)] = te;
-      cand_body[static_cast<std::size_t>(at)] = b;
-      cand_point[static_cast<std::size_t>(at)] = p0_b + te * d_b;
-      cand_cos[static_cast<std::size_t>(at)] = ce;
-      out->candidates[static_cast<std::size_t>(at)] = s.frame;
-      count = std::min(count + 1, kMaxCandidates);
+      ForEachCrossing<true>(
+          s, p0_b, d_b, [] { return std::numeric_limits<double>::infinity(); },
+          [&](int /*tri*/, double te, double dn) {
+            if (-dn < min_cos) {
+              return;  // outside the friction cone
+            }
+            // Sorted by t; when full, the last along the force is dropped.
+            int at = std::min(count, kMaxEntries - 1);
+            if (count == kMaxEntries && te >= entries[static_cast<std::size_t>(at)].t) {
+              return;
+            }
+            while (at > 0 && entries[static_cast<std::size_t>(at - 1)].t > te) {
+              entries[static_cast<std::size_t>(at)] = entries[static_cast<std::size_t>(at - 1)];
+              --at;
+            }
+            Entry& e = entries[static_cast<std::size_t>(at)];
+            e.t = te;
+            e.cos = -dn;
+            e.body = b;
+            e.link = s.frame;
+            e.point = p0_b + te * d_b;
+            count = std::min(count + 1, kMaxEntries);
+          });
     }
   }
   if (count == 0) {
     out->status = LocationStatus::kNotPoint;
     return;
   }
-  // The rule: the candidate nearest the point located within the last `memory` seconds, else
-  // the most head-on entry (the force nearest the inward normal).
+  // The rule: the entry nearest the point located within the last `memory` seconds (of a
+  // contact not released since), else the most head-on entry (the force nearest the inward
+  // normal; ties to the first along the force).
   int chosen = 0;
   for (int i = 1; i < count; ++i) {
-    if (cand_cos[static_cast<std::size_t>(i)] > cand_cos[static_cast<std::size_t>(chosen)]) {
+    if (entries[static_cast<std::size_t>(i)].cos > entries[static_cast<std::size_t>(chosen)].cos) {
       chosen = i;
     }
   }
@@ -254,22 +286,34 @@ void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residu
     const Vec3 last = Xl.Apply(slot.last_point_body);
     double best = std::numeric_limits<double>::infinity();
     for (int i = 0; i < count; ++i) {
-      const Transform& X = data.X_base_body[static_cast<std::size_t>(cand_body[i])];
-      const double dist = (X.Apply(cand_point[static_cast<std::size_t>(i)]) - last).norm();
+      const Entry& e = entries[static_cast<std::size_t>(i)];
+      const double dist = (data.X_base_body[static_cast<std::size_t>(e.body)].Apply(e.point) -
+                           last).norm();
       if (dist < best) {
         best = dist;
         chosen = i;
       }
     }
   }
-  std::swap(out->candidates[0], out->candidates[static_cast<std::size_t>(chosen)]);
-  const FrameIndex link = out->candidates[0];
-  const BodyIndex body = cand_body[static_cast<std::size_t>(chosen)];
-  const Vec3 p_body = cand_point[static_cast<std::size_t>(chosen)];
+  // The candidate links: the chosen one first, then each other link once, along the force.
+  const Entry& pick = entries[static_cast<std::size_t>(chosen)];
+  int links = 0;
+  out->candidates[static_cast<std::size_t>(links++)] = pick.link;
+  for (int i = 0; i < count && links < kMaxCandidates; ++i) {
+    const FrameIndex l = entries[static_cast<std::size_t>(i)].link;
+    if (std::find(out->candidates.begin(), out->candidates.begin() + links, l) ==
+        out->candidates.begin() + links) {
+      out->candidates[static_cast<std::size_t>(links++)] = l;
+    }
+  }
+  const FrameIndex link = pick.link;
+  const BodyIndex body = pick.body;
+  const Vec3& p_body = pick.point;
   const Frame& fr = model_->frames()[static_cast<std::size_t>(link)];
   const Transform& X = data.X_base_body[static_cast<std::size_t>(body)];
   out->status = count > 1 ? LocationStatus::kAmbiguous : LocationStatus::kLocated;
-  out->candidate_count = count;
+  out->candidate_count = links;
+  out->entry_count = count;
   out->link = link;
   out->body = body;
   out->point = fr.X_body_frame.R.transpose() * (p_body - fr.X_body_frame.p);

@@ -250,6 +250,93 @@ TEST(ContactLocator, StatusesAndTheRule) {
   EXPECT_EQ(out.candidates[0], model.FrameIndexOf("tool"));
 }
 
+/// 12 triangles of an axis-aligned box (centre c, half-extents h), wound outward.
+std::vector<Vec3> BoxTriangles(const Vec3& c, const Vec3& h) {
+  std::vector<Vec3> v;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double side : {-1.0, 1.0}) {
+      const Vec3 n = side * Vec3::Unit(axis);
+      const Vec3 a = Vec3::Unit((axis + 1) % 3).cwiseProduct(h);
+      const Vec3 b = Vec3::Unit((axis + 2) % 3).cwiseProduct(h);
+      const Vec3 o = c + n.cwiseProduct(h);
+      // Counter-clockwise seen from outside: (a x b) is along +axis.
+      const Vec3 p00 = o - a - b, p10 = o + a - b, p11 = o + a + b, p01 = o - a + b;
+      if (side > 0) {
+        v.insert(v.end(), {p00, p10, p11, p00, p11, p01});
+      } else {
+        v.insert(v.end(), {p00, p11, p10, p00, p01, p11});
+      }
+    }
+  }
+  return v;
+}
+
+// One link the line enters twice, and an entry outside the friction cone before a good one:
+// every entry inside the cone is a candidate point (the old first-entry-per-link rule dropped a
+// link whose first entry was oblique, and called a twice-entered link "located").
+TEST(ContactLocator, EveryEntryInsideTheConeCounts) {
+  const Arm arm = MakeArm("entries");
+  const Model& model = *arm.model;
+  Data data(model);
+  ASSERT_EQ(ForwardKinematics(model, &data, VecX::Zero(model.nq())), Status::kOk);
+  const Transform X_tag = FramePose(model, data, model.FrameIndexOf("tag"));
+  // In the tag frame: box B at x in [-0.3, -0.2], a plate at x = 0.2 whose normal is 60 deg
+  // from +x (outside the 45 deg cone of a force along -x), and (second surface) box C at x in
+  // [0.4, 0.5]; all at y = 0.2, clear of the arm's cylinder.
+  std::vector<Vec3> with_b = BoxTriangles(Vec3(-0.25, 0.2, 0.0), Vec3(0.05, 0.05, 0.05));
+  const Vec3 np(std::cos(M_PI / 3), std::sin(M_PI / 3), 0.0);
+  const Vec3 u = Vec3::UnitZ().cross(np) * 0.05;
+  const Vec3 w = Vec3::UnitZ() * 0.05;
+  const Vec3 pc(0.2, 0.2, 0.0);
+  const std::array<Vec3, 6> plate = {Vec3(pc - u - w), Vec3(pc + u - w), Vec3(pc + u + w),
+                                      Vec3(pc - u - w), Vec3(pc + u + w), Vec3(pc - u + w)};
+  with_b.insert(with_b.end(), plate.begin(), plate.end());  // (u x w) is along np
+  std::vector<Vec3> with_c = with_b;
+  for (const Vec3& q : BoxTriangles(Vec3(0.45, 0.2, 0.0), Vec3(0.05, 0.05, 0.05))) {
+    with_c.push_back(q);
+  }
+  auto locator_with = [&](std::vector<Vec3> tris) {
+    LinkSurfaces s = LoadLinkSurfaces(model, arm.urdf);
+    AddLinkSurface(model, "tag", std::move(tris), &s);
+    LocalisationOptions options;
+    options.surfaces = std::make_shared<const LinkSurfaces>(std::move(s));
+    options.sub_models = {model.submodels()[0].name};
+    return ContactLocator(model, options);
+  };
+  const Vec3 f = X_tag.R * Vec3(-10.0, 0.0, 0.0);
+  const Vec6 residual = ForceAt(X_tag.Apply(Vec3(-0.2, 0.2, 0.01)), f);
+  const FrameIndex tag = model.FrameIndexOf("tag");
+  LocatedContact out;
+  {
+    ContactLocator locator = locator_with(with_b);
+    locator.Locate(0, data, residual, 0.0, &out);
+    ASSERT_EQ(out.status, LocationStatus::kLocated);  // the plate's oblique entry is skipped
+    EXPECT_EQ(out.link, tag);
+    EXPECT_EQ(out.entry_count, 1);
+    EXPECT_LT((out.point - Vec3(-0.2, 0.2, 0.01)).norm(), 1e-9);
+  }
+  {
+    ContactLocator locator = locator_with(with_c);
+    locator.Locate(0, data, residual, 0.0, &out);
+    ASSERT_EQ(out.status, LocationStatus::kAmbiguous);  // C's face and B's face: one link
+    EXPECT_EQ(out.candidate_count, 1);
+    EXPECT_EQ(out.candidates[0], tag);
+    EXPECT_EQ(out.entry_count, 2);
+    EXPECT_LT((out.point - Vec3(0.5, 0.2, 0.01)).norm(), 1e-9);  // both head-on: the first
+    // A contact that stays put near B (memory) picks B's entry...
+    locator.Locate(0, data, ForceAt(X_tag.Apply(Vec3(-0.21, 0.22, 0.01)), X_tag.R * Vec3(0, -9, 0)),
+                   1.0, &out);
+    ASSERT_EQ(out.status, LocationStatus::kLocated);
+    locator.Locate(0, data, residual, 1.1, &out);
+    EXPECT_LT((out.point - Vec3(-0.2, 0.2, 0.01)).norm(), 1e-9);
+    // ...but once released (below min_force) the next contact is new: the first entry again.
+    locator.Locate(0, data, Vec6::Zero(), 1.2, &out);
+    EXPECT_EQ(out.status, LocationStatus::kNoForce);
+    locator.Locate(0, data, residual, 1.3, &out);
+    EXPECT_LT((out.point - Vec3(0.5, 0.2, 0.01)).norm(), 1e-9);
+  }
+}
+
 TEST(ContactLocator, SetupErrors) {
   const Arm arm = MakeArm("setup");
   LocalisationOptions options;
@@ -323,7 +410,7 @@ TEST(ContactLocator, IcubForearmPokesThroughTheEstimator) {
   std::mt19937 rng(12);
   std::uniform_int_distribution<int> pick(0, surface.triangles() - 1);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  int pokes = 0, on_link = 0, near = 0, among = 0;
+  int pokes = 0, on_link = 0, on_link_located = 0, near = 0, among = 0;
   double worst_fixed_wrist = 0.0;
   for (int k = 0; k < 400 && pokes < 40; ++k) {
     const int tri = pick(rng);
@@ -372,11 +459,18 @@ TEST(ContactLocator, IcubForearmPokesThroughTheEstimator) {
     if ((lc.status == LocationStatus::kLocated || lc.status == LocationStatus::kAmbiguous) &&
         lc.link == forearm) {
       ++on_link;
-      near += (lc.point - p_link).norm() < 1e-6 ? 1 : 0;
+      const bool at_truth = (lc.point - p_link).norm() < 1e-6;
+      near += at_truth ? 1 : 0;
+      // A located contact is at the truth; an ambiguous one may be another entry of the line
+      // into the forearm (a concave part), by the rule.
+      on_link_located += lc.status == LocationStatus::kLocated ? 1 : 0;
+      EXPECT_TRUE(at_truth || lc.status == LocationStatus::kAmbiguous);
       EXPECT_LT((lc.force - f_link).norm(), 1e-6);
-      // tau_e and joint torques of the whole arm as with the true contact.
-      EXPECT_LT(MaxAbs(out.external_joint_torques - tau_e), 1e-6);
-      EXPECT_LT(MaxAbs(out.joint_torques - tau), 1e-6);
+      if (at_truth) {
+        // tau_e and joint torques of the whole arm as with the true contact.
+        EXPECT_LT(MaxAbs(out.external_joint_torques - tau_e), 1e-6);
+        EXPECT_LT(MaxAbs(out.joint_torques - tau), 1e-6);
+      }
     }
     for (int c = 0; c < lc.candidate_count; ++c) {
       among += lc.candidates[static_cast<std::size_t>(c)] == forearm ? 1 : 0;
@@ -391,7 +485,8 @@ TEST(ContactLocator, IcubForearmPokesThroughTheEstimator) {
   // arm: those are ambiguous, and the truth is always among the candidates.
   EXPECT_EQ(among, pokes);
   EXPECT_GE(on_link, pokes * 3 / 4) << on_link << " of " << pokes;
-  EXPECT_EQ(near, on_link);
+  EXPECT_GE(near, on_link_located);
+  EXPECT_GE(near, pokes * 3 / 4) << near << " of " << pokes;
   // The fixed frame (l_hand) puts a torque on the wrist that is not there.
   EXPECT_GT(worst_fixed_wrist, 0.05);
 
@@ -409,6 +504,60 @@ TEST(ContactLocator, UnknownSubModelIsAnEstimatorSetupError) {
   options.localisation.sub_models = {"l_elbow_piece"};
   const std::string e = ConstructionError(Icub(4), options);
   EXPECT_NE(e.find("l_elbow_piece"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace wbe::core::test
+
+
+namespace wbe::core::test {
+namespace {
+
+// The push of config/scenarios/push_left_hand.yaml (5 N straight down at the l_hand frame's
+// origin, the wrist) is not a poke on the surface: the origin is inside the hand's mesh. Its
+// line enters the hand 10.4 mm above the origin and, 14 mm higher, clips a 1 mm rim of the
+// forearm's mesh that overhangs the wrist: two links fit, so the plant log's samples are
+// "ambiguous", rightly, and the rule picks the hand (the more head-on entry).
+TEST(ContactLocator, PushLeftHandLineClipsTheForearmRim) {
+  const Model& model = Icub(4);
+  Data data(model);
+  VecX q = VecX::Zero(model.nq());
+  q[*model.FindJoint("l_shoulder_pitch")] = -0.5;
+  q[*model.FindJoint("l_shoulder_roll")] = 0.4;
+  q[*model.FindJoint("l_shoulder_yaw")] = 0.2;
+  q[*model.FindJoint("l_elbow")] = 0.9;
+  q[*model.FindJoint("torso_pitch")] = 0.1;
+  ASSERT_EQ(ForwardKinematics(model, &data, q), Status::kOk);
+  const FrameIndex hand = model.FrameIndexOf("l_hand");
+  const FrameIndex forearm = model.FrameIndexOf("l_forearm");
+  const Vec3 origin = FramePose(model, data, hand).p;
+  const Vec3 down(0.0, 0.0, -5.0);  // the base is upright on its pole: base axes = world axes
+  LocalisationOptions options;
+  options.surfaces = std::shared_ptr<const LinkSurfaces>(&IcubSurfaces(), [](auto*) {});
+  options.sub_models = {SubModelOf(model, "l_hand")};
+  ContactLocator locator(model, options);
+  LocatedContact out;
+  locator.Locate(0, data, ForceAt(origin, down), 0.0, &out);
+  ASSERT_EQ(out.status, LocationStatus::kAmbiguous);
+  ASSERT_EQ(out.candidate_count, 2);
+  EXPECT_EQ(out.entry_count, 2);  // one entry each: not the hand's own mesh twice, no fingers
+  EXPECT_EQ(out.candidates[0], hand);
+  EXPECT_EQ(out.candidates[1], forearm);
+  EXPECT_NEAR((out.point_base - origin).norm(), 0.0104, 0.001);
+  EXPECT_GT(out.point_base.z(), origin.z());
+  // The forearm: entered and left again within 2 mm, more than 1 cm above the hand's entry.
+  const LinkSurface& fs =
+      IcubSurfaces().links[static_cast<std::size_t>(IcubSurfaces().surface_of_frame[forearm])];
+  const Transform& X = data.X_base_body[static_cast<std::size_t>(fs.body)];
+  const Vec3 p_b = X.R.transpose() * (out.point_base - X.p);
+  const Vec3 d_b = X.R.transpose() * down.normalized();
+  double t = 0.0;
+  ASSERT_TRUE(FirstEntry(fs, p_b, d_b, &t));
+  EXPECT_LT(t, -0.01);
+  EXPECT_TRUE(CrossesWithin(fs, p_b, d_b, t + 1e-6, t + 0.002));  // its exit
+  EXPECT_FALSE(CrossesWithin(fs, p_b, d_b, t + 0.002, 1.0));       // nothing more below
+  // Noise-free, m . f = 0 exactly: not the consistency tolerance.
+  EXPECT_LT(out.moment_error, 1e-12);
 }
 
 }  // namespace

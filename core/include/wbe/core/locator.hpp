@@ -95,9 +95,9 @@ struct LocalisationOptions {
   /// A contact force lies in its friction cone: a candidate whose entry has an angle between
   /// the force and the inward normal above this is dropped [deg] (45: friction coefficient 1).
   double friction_angle_deg = 45.0;
-  /// Within this time [s] after a located contact, an ambiguous sample picks the candidate
-  /// nearest that contact's point; otherwise the most head-on entry (the force nearest its
-  /// inward normal).
+  /// Within this time [s] after a located contact, and while the contact is not released (a
+  /// sample below min_force forgets it), an ambiguous sample picks the entry nearest that
+  /// contact's point; otherwise the most head-on entry (the force nearest its inward normal).
   double memory = 0.5;
 };
 /// Setup: the thresholds from the configured F/T noise: per-axis standard deviations of force
@@ -107,6 +107,8 @@ void ThresholdsFromNoise(double force_stddev, double moment_stddev, double lever
                          LocalisationOptions* options);
 
 inline constexpr int kMaxCandidates = 8;
+/// Entries of one line kept per sample (the first along the force when there are more).
+inline constexpr int kMaxEntries = 32;
 
 /// One localised sub-model's result in one sample (preallocated; no allocation to fill).
 struct LocatedContact {
@@ -121,6 +123,8 @@ struct LocatedContact {
   double moment_error = 0.0;       ///< |m . f| / |f| [N m]
   int candidate_count = 0;
   std::array<FrameIndex, kMaxCandidates> candidates{};  ///< links that fit, the chosen first
+  /// Entries of the line inside the friction cone (several on one link: still ambiguous).
+  int entry_count = 0;
 };
 
 /// The locator of a set of sub-models over shared surfaces; holds the memory of the last
@@ -167,5 +171,9 @@ class ContactLocator {
 /// enters nowhere.
 bool FirstEntry(const LinkSurface& surface, const Vec3& p0, const Vec3& d, double* t_entry,
                 double* cos_entry = nullptr);
+/// Cycle: whether the line p0 + t d (body frame, d unit) crosses any triangle of `surface`
+/// (entering or leaving) at some t in [t_min, t_max].
+bool CrossesWithin(const LinkSurface& surface, const Vec3& p0, const Vec3& d, double t_min,
+                   double t_max);
 
 }  // namespace wbe::core
