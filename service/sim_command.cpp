@@ -136,10 +136,26 @@ ordered_json TruthRecord(const sim::Simulation& simulation) {
   out["contacts"] = contacts;
   ordered_json pushes = ordered_json::array();
   for (std::size_t p = 0; p < simulation.scenario().pushes.size(); ++p) {
-    pushes.push_back({{"frame", simulation.scenario().pushes[p].frame.name},
-                      {"wrench", Vector(s.push_wrench[p])}});
+    const sim::Push& push = simulation.scenario().pushes[p];
+    pushes.push_back({{"frame", push.frame.name},
+                      {"wrench", Vector(s.push_wrench[p])},
+                      {"point", Vector(push.point)},
+                      {"force", Vector(s.push_wrench[p].head<3>())}});
   }
   out["pushes"] = pushes;
+  if (!simulation.pokes().empty()) {
+    // The poke of this step (docs/localisation.md): its link, point and force, link frame.
+    if (s.poke >= 0) {
+      const sim::DrawnPoke& poke = simulation.pokes()[static_cast<std::size_t>(s.poke)];
+      out["poke"] = {{"index", s.poke},
+                     {"link", model.frames()[poke.link].name},
+                     {"point", Vector(poke.point)},
+                     {"force", Vector(s.poke_force)},
+                     {"normal", Vector(poke.normal)}};
+    } else {
+      out["poke"] = nullptr;
+    }
+  }
   if (const sim::Actuators* actuators = simulation.actuators()) {
     const auto& names = actuators->motor_names();
     out["actuators"] = {{"voltage", MotorMap(names, s.voltage)},

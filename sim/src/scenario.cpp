@@ -69,7 +69,7 @@ class ScenarioParser {
     in_.ForEachKey(root, "",
                 {"name", "description", "model", "duration", "time_step", "log_every", "base",
                  "initial_pose", "actuators", "passive", "joint_limits", "control", "pushes",
-                 "contacts", "solver_iterations", "sensors", "truth_frames"},
+                 "pokes", "contacts", "solver_iterations", "sensors", "truth_frames"},
                 [&](const std::string& key, const YAML::Node& v, const std::string& path) {
                   if (key == "name") {
                     s.name = in_.String(v, path);
@@ -109,6 +109,8 @@ class ScenarioParser {
                     for (std::size_t i = 0; i < v.size(); ++i) {
                       s.pushes.push_back(ParsePush(v[i], path + "[" + std::to_string(i) + "]"));
                     }
+                  } else if (key == "pokes") {
+                    ParsePokes(v, path, &s.pokes);
                   } else if (key == "contacts") {
                     ParseContacts(v, path, &s);
                   } else if (key == "solver_iterations") {
@@ -271,6 +273,54 @@ class ScenarioParser {
       in_.Fail(v, path + ".frame", "a push needs a frame");
     }
     return push;
+  }
+
+  void ParsePokes(const YAML::Node& v, const std::string& path, Pokes* pokes) {
+    bool has_links = false;
+    in_.ForEachKey(
+        v, path,
+        {"links", "per_link", "seed", "force", "cone_deg", "start", "ramp", "hold", "gap",
+         "reach"},
+        [&](const std::string& key, const YAML::Node& x, const std::string& p) {
+          if (key == "links") {
+            in_.ExpectSequence(x, p);
+            for (std::size_t i = 0; i < x.size(); ++i) {
+              const std::string lp = p + "[" + std::to_string(i) + "]";
+              pokes->links.push_back(Name(x[i], lp, in_.String(x[i], lp)));
+            }
+            has_links = !pokes->links.empty();
+          } else if (key == "per_link") {
+            pokes->per_link = in_.Integer(x, p, 1, 100000);
+          } else if (key == "seed") {
+            pokes->seed =
+                static_cast<std::uint64_t>(in_.Integer(x, p, 0, std::numeric_limits<int>::max()));
+          } else if (key == "force") {
+            const auto range = in_.Numbers(x, p, 2);
+            if (!(range[0] > 0.0 && range[0] <= range[1])) {
+              in_.Fail(x, p, "expected [min, max] with 0 < min <= max [N]");
+            }
+            pokes->force_min = range[0];
+            pokes->force_max = range[1];
+          } else if (key == "cone_deg") {
+            pokes->cone_deg = in_.Positive(x, p, true);
+            if (pokes->cone_deg >= 90.0) {
+              in_.Fail(x, p, "must be below 90 deg (the force pushes into the surface)");
+            }
+          } else if (key == "start") {
+            pokes->start = in_.Positive(x, p, true);
+          } else if (key == "ramp") {
+            pokes->ramp = in_.Positive(x, p, true);
+          } else if (key == "hold") {
+            pokes->hold = in_.Positive(x, p);
+          } else if (key == "gap") {
+            pokes->gap = in_.Positive(x, p, true);
+          } else {
+            pokes->reach = in_.Positive(x, p, true);
+          }
+        });
+    if (!has_links || pokes->per_link == 0) {
+      in_.Fail(v, path, "pokes need links (a non-empty list) and per_link");
+    }
   }
 
   void ParseContacts(const YAML::Node& v, const std::string& path, Scenario* s) {

@@ -1,9 +1,12 @@
 #include "wbe/sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
 #include "wbe/core/dynamics.hpp"
+#include "wbe/core/locator.hpp"
+#include "wbe/core/mesh.hpp"
 
 namespace wbe::sim {
 
@@ -49,6 +52,118 @@ std::uint64_t Stream(std::uint64_t seed, std::uint64_t index) {
 }
 
 }  // namespace
+
+std::vector<DrawnPoke> DrawPokes(const core::Model& model, const Pokes& pokes, const VecX& q0) {
+  std::vector<DrawnPoke> out;
+  if (pokes.per_link == 0 || pokes.links.empty()) {
+    return out;
+  }
+  core::LinkSurfaces surfaces;
+  try {
+    surfaces = core::LoadLinkSurfaces(model, model.source());
+  } catch (const std::exception& e) {
+    FailName(pokes.links[0], std::string("pokes need the links' collision surfaces: ") + e.what());
+  }
+  core::Data data(model);
+  if (core::ForwardKinematics(model, &data, q0) != Status::kOk) {
+    throw std::invalid_argument("sim: pokes: bad initial joint positions");
+  }
+  // Per poked link: its surface and the cumulative triangle areas (area-weighted draws).
+  struct Target {
+    FrameIndex frame = 0;
+    const core::LinkSurface* surface = nullptr;
+    std::vector<double> cumulative_area;
+  };
+  std::vector<Target> targets;
+  for (const Named& named : pokes.links) {
+    Target target;
+    target.frame = ResolveFrame(model, named);
+    const int i = surfaces.surface_of_frame[static_cast<std::size_t>(target.frame)];
+    if (i < 0) {
+      FailName(named, "link '" + named.name + "' has no collision geometry, so it cannot be poked");
+    }
+    target.surface = &surfaces.links[static_cast<std::size_t>(i)];
+    double area = 0.0;
+    const auto& v = target.surface->vertices;
+    for (int k = 0; k < target.surface->triangles(); ++k) {
+      const auto a = static_cast<std::size_t>(3 * k);
+      area += 0.5 * (v[a + 1] - v[a]).cross(v[a + 2] - v[a]).norm();
+      target.cumulative_area.push_back(area);
+    }
+    targets.push_back(std::move(target));
+  }
+  Rng rng(Stream(pokes.seed, 200));
+  const double cos_cone = std::cos(pokes.cone_deg * M_PI / 180.0);
+  const double period = 2.0 * pokes.ramp + pokes.hold + pokes.gap;
+  const int total = pokes.per_link * static_cast<int>(targets.size());
+  for (int k = 0; k < total; ++k) {
+    const Target& target = targets[static_cast<std::size_t>(k) % targets.size()];
+    const core::LinkSurface& surface = *target.surface;
+    const Transform& X_body = data.X_base_body[static_cast<std::size_t>(surface.body)];
+    bool found = false;
+    for (int attempt = 0; attempt < 10000 && !found; ++attempt) {
+      // A triangle by area, a point uniform on it.
+      const double pick = rng.Uniform() * target.cumulative_area.back();
+      const auto tri = static_cast<std::size_t>(
+          std::lower_bound(target.cumulative_area.begin(), target.cumulative_area.end(), pick) -
+          target.cumulative_area.begin());
+      const Vec3 n = surface.normals[tri];
+      if (n.isZero()) {
+        continue;
+      }
+      const double r1 = std::sqrt(rng.Uniform());
+      const double r2 = rng.Uniform();
+      const Vec3 p = (1.0 - r1) * surface.vertices[3 * tri] +
+                     r1 * (1.0 - r2) * surface.vertices[3 * tri + 1] +
+                     r1 * r2 * surface.vertices[3 * tri + 2];
+      // A direction within the cone about the inward normal (uniform on the spherical cap).
+      const double c = 1.0 - rng.Uniform() * (1.0 - cos_cone);
+      const double sn = std::sqrt(std::max(0.0, 1.0 - c * c));
+      const double az = 2.0 * M_PI * rng.Uniform();
+      const Vec3 a = n.unitOrthogonal();
+      const Vec3 b = n.cross(a);
+      const Vec3 dir = -(c * n + sn * (std::cos(az) * a + std::sin(az) * b));
+      const double magnitude =
+          pokes.force_min + rng.Uniform() * (pokes.force_max - pokes.force_min);
+      // Reachable: behind the point, along the line, no surface of the robot for `reach`.
+      const Vec3 p_base = X_body.Apply(p);
+      const Vec3 d_base = X_body.R * dir;
+      bool blocked = false;
+      for (const core::LinkSurface& other : surfaces.links) {
+        const Transform& X = data.X_base_body[static_cast<std::size_t>(other.body)];
+        if (core::CrossesWithin(other, X.R.transpose() * (p_base - X.p), X.R.transpose() * d_base,
+                                -pokes.reach, -1e-6)) {
+          blocked = true;
+          break;
+        }
+      }
+      if (blocked) {
+        continue;
+      }
+      const core::Frame& fr = model.frames()[static_cast<std::size_t>(target.frame)];
+      const Mat3 R_link_body = fr.X_body_frame.R.transpose();
+      DrawnPoke poke;
+      poke.link = target.frame;
+      poke.point = R_link_body * (p - fr.X_body_frame.p);
+      poke.normal = R_link_body * n;
+      poke.force = magnitude * (R_link_body * dir);
+      poke.profile.frame = pokes.links[static_cast<std::size_t>(k) % targets.size()];
+      poke.profile.point = poke.point;
+      poke.profile.force = poke.force;
+      poke.profile.world_axes = false;
+      poke.profile.start = pokes.start + k * period;
+      poke.profile.ramp = pokes.ramp;
+      poke.profile.duration = pokes.hold;
+      out.push_back(poke);
+      found = true;
+    }
+    if (!found) {
+      FailName(pokes.links[static_cast<std::size_t>(k) % targets.size()],
+               "no reachable point found on link '" + surface.link + "' in 10000 draws");
+    }
+  }
+  return out;
+}
 
 Transform StandingBasePose(const core::Model& model, const VecX& q, const Vec3& xy,
                            const Vec3& rpy) {
@@ -187,6 +302,8 @@ Simulation::Simulation(const core::Model& model, const Scenario& scenario,
   for (const Push& push : scenario.pushes) {
     push_frame_.push_back(ResolveFrame(model, push.frame));
   }
+  pokes_ = DrawPokes(model, scenario.pokes, q0_);
+  poke_period_ = 2.0 * scenario.pokes.ramp + scenario.pokes.hold + scenario.pokes.gap;
   // --- truth frames: one per sub-model at most ---
   truth_frame_of_submodel_.assign(model.submodels().size(), -1);
   auto add_truth_frame = [&](FrameIndex f, const Named* named) {
@@ -344,6 +461,29 @@ Status Simulation::Step() {
     status = plant.AddExternalWrench(w);
     if (status != Status::kOk) {
       return status;
+    }
+  }
+  // --- pokes: at most one at a time ---
+  sample_.poke = -1;
+  sample_.poke_force.setZero();
+  if (!pokes_.empty() && t >= scenario_.pokes.start) {
+    const auto k = static_cast<std::size_t>((t - scenario_.pokes.start) / poke_period_);
+    if (k < pokes_.size()) {
+      const DrawnPoke& poke = pokes_[k];
+      const double scale = poke.profile.Scale(t);
+      if (scale > 0.0) {
+        FrameWrench w;
+        w.frame = poke.link;
+        w.point = poke.point;
+        w.force = scale * poke.force;
+        w.world_axes = false;
+        status = plant.AddExternalWrench(w);
+        if (status != Status::kOk) {
+          return status;
+        }
+        sample_.poke = static_cast<int>(k);
+        sample_.poke_force = w.force;
+      }
     }
   }
   status = plant.Step();

@@ -15,6 +15,7 @@
 
 #include "sim_test_util.hpp"
 #include "wbe/core/dynamics.hpp"
+#include "wbe/core/locator.hpp"
 
 namespace wbe::sim {
 namespace {
@@ -66,7 +67,7 @@ TEST(Scenario, BadFilesNameTheKeyAndLine) {
   EXPECT_EQ(ScenarioError("duration: 1\nbase: {mode: fixed}\ninitail_pose: {l_elbow: 1}\n"),
             "s.yaml:3:1: initail_pose: unknown key 'initail_pose' (allowed: name, "
             "description, model, duration, time_step, log_every, base, initial_pose, actuators, "
-            "passive, joint_limits, control, pushes, contacts, solver_iterations, sensors, "
+            "passive, joint_limits, control, pushes, pokes, contacts, solver_iterations, sensors, "
             "truth_frames)");
   EXPECT_EQ(ScenarioError("duration: 1\ninitial_pose:\n  l_elbw: 0.5\n"),
             "s.yaml:3:11: initial_pose.l_elbw: model 'iCub' has no moving joint 'l_elbw'");
@@ -233,6 +234,102 @@ TEST(Simulation, PushTruthIsTheScriptedWrenchAndItsJointProjection) {
     checked = true;
   }
   EXPECT_TRUE(checked);
+}
+
+// Pokes (the localisation suite, docs/localisation.md): drawn on the link's collision surface,
+// reachable, in the cone, in the force range; applied one at a time; the sample names the
+// poke, and the truth's tau_e is J^T of a pure force at the poked point.
+TEST(Simulation, PokesAreOnTheSurfaceReachableAndTheirTruthIsTheirForce) {
+  Scenario s = LoadScenario(ScenarioPath("pokes_fixed"));
+  s.pokes.per_link = 2;
+  s.duration = s.pokes.start + 3 * (2 * s.pokes.ramp + s.pokes.hold + s.pokes.gap);
+  Simulation simulation(Icub(), s, &Shipped());
+  const core::Model& model = Icub();
+  const auto& pokes = simulation.pokes();
+  ASSERT_EQ(pokes.size(), 2 * s.pokes.links.size());
+  const core::LinkSurfaces surfaces = core::LoadLinkSurfaces(model, model.source());
+  core::Data data(model);
+  VecX q0 = VecX::Zero(model.nq());
+  for (const auto& [joint, value] : s.initial_pose) {
+    q0[model.JointIndexOf(joint.name)] = value;
+  }
+  // The same seed draws the same pokes.
+  const std::vector<DrawnPoke> again = DrawPokes(model, s.pokes, q0);
+  ASSERT_EQ(again.size(), pokes.size());
+  ASSERT_EQ(core::ForwardKinematics(model, &data, q0), core::Status::kOk);
+  const double cos_cone = std::cos(s.pokes.cone_deg * M_PI / 180.0);
+  for (std::size_t k = 0; k < pokes.size(); ++k) {
+    const DrawnPoke& poke = pokes[k];
+    EXPECT_EQ(model.frames()[poke.link].name, s.pokes.links[k % s.pokes.links.size()].name);
+    const double f = poke.force.norm();
+    EXPECT_GE(f, s.pokes.force_min);
+    EXPECT_LE(f, s.pokes.force_max);
+    EXPECT_GE(-poke.force.dot(poke.normal) / f, cos_cone - 1e-12) << k;
+    EXPECT_DOUBLE_EQ(poke.profile.start,
+                     s.pokes.start + k * (2 * s.pokes.ramp + s.pokes.hold + s.pokes.gap));
+    // On its link's surface: the line along the force crosses that surface at the point...
+    const core::Frame& fr = model.frames()[poke.link];
+    const core::LinkSurface& own = surfaces.links[surfaces.surface_of_frame[poke.link]];
+    const Vec3 p_body = fr.X_body_frame.Apply(poke.point);
+    const Vec3 d_body = fr.X_body_frame.R * poke.force.normalized();
+    EXPECT_TRUE(core::CrossesWithin(own, p_body, d_body, -1e-9, 1e-9)) << k;
+    // ...and nothing of the robot lies behind it within `reach` (a finger gets there).
+    const core::Transform& X = data.X_base_body[fr.body];
+    for (const core::LinkSurface& other : surfaces.links) {
+      const core::Transform& Y = data.X_base_body[other.body];
+      const Vec3 p = Y.R.transpose() * (X.Apply(p_body) - Y.p);
+      const Vec3 d = Y.R.transpose() * (X.R * d_body);
+      EXPECT_FALSE(core::CrossesWithin(other, p, d, -s.pokes.reach, -1e-6)) << k << other.link;
+    }
+    EXPECT_TRUE(Near(again[k].point, poke.point, 0.0));
+    EXPECT_TRUE(Near(again[k].force, poke.force, 0.0));
+  }
+  core::Mat6X J(6, model.nq());
+  int at_full = 0;
+  int quiet = 0;
+  while (!simulation.done()) {
+    ASSERT_EQ(simulation.Step(), core::Status::kOk);
+    const SimSample& sample = simulation.sample();
+    const PlantTruth& truth = simulation.truth();
+    if (sample.poke < 0) {
+      ++quiet;
+      EXPECT_TRUE(Near(truth.tau_external, VecX::Zero(model.nq()), 1e-12)) << sample.t;
+      continue;
+    }
+    const DrawnPoke& poke = pokes[static_cast<std::size_t>(sample.poke)];
+    const double scale = poke.profile.Scale(sample.t);
+    ASSERT_GT(scale, 0.0);
+    ASSERT_TRUE(Near(sample.poke_force, VecX(scale * poke.force), 1e-12));
+    at_full += scale == 1.0 ? 1 : 0;
+    // tau_e = J^T F, F the pure force at the point (link frame), at the true q.
+    Vec6 F;
+    F << sample.poke_force, poke.point.cross(sample.poke_force);
+    ASSERT_EQ(core::ForwardKinematics(model, &data, truth.q), core::Status::kOk);
+    ASSERT_EQ(core::FrameJacobian(model, data, poke.link, core::JacobianFrame::kLocal, J),
+              core::Status::kOk);
+    ASSERT_TRUE(Near(truth.tau_external, VecX(J.transpose() * F), 1e-9)) << sample.t;
+  }
+  EXPECT_GT(at_full, 500);  // three holds of 0.25 s
+  EXPECT_GT(quiet, 300);    // before the first and between the pokes
+}
+
+TEST(Scenario, BadPokesNameTheKey) {
+  const std::string head = "duration: 1.0\nbase: {mode: fixed}\n";
+  EXPECT_NE(ScenarioError(head + "pokes: {links: [l_forearm], per_link: 1, cone_deg: 95}\n")
+                .find("s.yaml:3:52: pokes.cone_deg"),
+            std::string::npos)
+      << ScenarioError(head + "pokes: {links: [l_forearm], per_link: 1, cone_deg: 95}\n");
+  EXPECT_NE(ScenarioError(head + "pokes: {per_link: 2}\n").find("pokes need links"),
+            std::string::npos);
+  // A massless frame has no collision geometry: it cannot be poked.
+  const std::string no_geometry =
+      ScenarioError(head + "pokes: {links: [l_forearm, l_sole], per_link: 1}\n");
+  EXPECT_NE(no_geometry.find("pokes.links[1]"), std::string::npos) << no_geometry;
+  EXPECT_NE(no_geometry.find("'l_sole' has no collision geometry"), std::string::npos)
+      << no_geometry;
+  EXPECT_NE(ScenarioError(head + "pokes: {links: [l_forarm], per_link: 1}\n")
+                .find("no frame (link) 'l_forarm'"),
+            std::string::npos);
 }
 
 TEST(Simulation, StandingContactTruthBalancesBulletsMomentum) {

@@ -51,6 +51,26 @@ struct Push {
   [[nodiscard]] double Scale(double t) const;
 };
 
+/// Random pokes (the localisation suite, docs/localisation.md): `per_link` points drawn on each
+/// link's collision surface (seeded), each a pure force of force_min..force_max within
+/// cone_deg of the inward normal, fixed in the link; applied one at a time, round robin over
+/// the links (poke k on links[k % n]), each ramp / hold / ramp, then a gap with nothing.
+struct Pokes {
+  std::vector<Named> links;
+  int per_link = 0;  ///< 0: no pokes
+  std::uint64_t seed = 1;
+  double force_min = 5.0;   ///< [N]
+  double force_max = 20.0;  ///< [N]
+  double cone_deg = 30.0;   ///< largest angle between the force and the inward normal [deg]
+  double start = 0.5;       ///< [s] the first poke's start
+  double ramp = 0.05;       ///< [s]
+  double hold = 0.25;       ///< [s] at full force
+  double gap = 0.15;        ///< [s] between the end of one poke and the next
+  /// [m] a poke's point must be reachable: its line, behind the point over this length, crosses
+  /// no surface of the robot (at the initial pose), so a finger can push there.
+  double reach = 0.05;
+};
+
 struct ProgramEntry {
   Named motor;
   Program program;
@@ -103,6 +123,7 @@ struct Scenario {
   PdControl pd;
   std::vector<ProgramEntry> voltages;
   std::vector<Push> pushes;
+  Pokes pokes;
 
   bool ground = false;  ///< on by default for standing
   double ground_friction = 1.0;

@@ -18,6 +18,21 @@
 
 namespace wbe::sim {
 
+/// One drawn poke (Scenario::pokes): a pure force at a point of a link's collision surface.
+struct DrawnPoke {
+  FrameIndex link = 0;
+  Vec3 point = Vec3::Zero();   ///< on the surface, link frame [m]
+  Vec3 normal = Vec3::Zero();  ///< the surface's outward unit normal there, link frame
+  Vec3 force = Vec3::Zero();   ///< at full force, link frame [N]
+  Push profile;                ///< start, ramp and hold (frame, point and force as above)
+};
+
+/// Setup: draws the pokes of `pokes` on the collision surfaces of the model's URDF (the
+/// core's STL reader, as the plant's colliders), with the robot at joint positions q0 for the
+/// reachability test. Throws ConfigError naming the scenario key of a link that is not in the
+/// model or has no collision geometry, or of a link where no reachable point was found.
+std::vector<DrawnPoke> DrawPokes(const core::Model& model, const Pokes& pokes, const VecX& q0);
+
 /// One sample at time t (all vectors sized once).
 struct SimSample {
   double t = 0.0;
@@ -38,6 +53,9 @@ struct SimSample {
   std::vector<Vec6> external_wrench;
   /// Per scenario push: its wrench at the push frame's origin, in the frame's coordinates.
   std::vector<Vec6> push_wrench;
+  /// The poke applied over this step (index into Simulation::pokes()), or -1: none.
+  int poke = -1;
+  Vec3 poke_force = Vec3::Zero();  ///< its force now (profile applied), link frame [N]
   // --- actuator state at t ---
   VecX voltage, current, rotor_angle, rotor_velocity;  ///< per motor
   VecX spring_torque, transmission_position;           ///< per joint
@@ -64,6 +82,8 @@ class Simulation {
   [[nodiscard]] const Plant& plant() const { return *plant_; }
   [[nodiscard]] const Actuators* actuators() const { return actuators_.get(); }
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
+  /// The scenario's pokes, drawn at setup (empty without `pokes`).
+  [[nodiscard]] const std::vector<DrawnPoke>& pokes() const { return pokes_; }
   [[nodiscard]] const core::Model& model() const { return model_; }
   /// The frames of sample().external_wrench.
   [[nodiscard]] const std::vector<FrameIndex>& truth_frames() const { return truth_frames_; }
@@ -83,6 +103,8 @@ class Simulation {
   std::vector<bool> pd_mask_;
   std::vector<int> program_motor_;
   std::vector<FrameIndex> push_frame_;
+  std::vector<DrawnPoke> pokes_;
+  double poke_period_ = 0.0;
   std::vector<FrameIndex> truth_frames_;
   std::vector<FrameIndex> body_frame_;
   std::vector<int> truth_frame_of_submodel_;
