@@ -9,7 +9,7 @@ if(WBE_BUILD_SIM)
 endif()
 if(WBE_BUILD_SERVICE)
   list(APPEND wbe_test_modules replay service control dds scenarios pipeline security faults
-       mcap)
+       mcap localisation)
 endif()
 foreach(module ${wbe_test_modules})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
