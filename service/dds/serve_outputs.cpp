@@ -41,6 +41,26 @@ ServeOutputs::ServeOutputs(const Participant& participant, const Topics& topics,
                                              : Writer<msg::JointState>());
     setpoint_writers_.emplace_back(participant, topics.Setpoints(limb.name), qos_);
   }
+  // Located contacts: one pair of topics per localised sub-model, in the locator's order
+  // (ascending sub-model index, as EstimatorOutput::located).
+  const Config::Estimator::Localisation& loc = config.estimator.localisation;
+  if (loc.enabled && contacts_every_ > 0) {
+    std::vector<core::SubModelIndex> order;
+    for (const std::string& name : loc.sub_models) {
+      for (std::size_t s = 0; s < model.submodels().size(); ++s) {
+        if (model.submodels()[s].name == name) {
+          order.push_back(static_cast<core::SubModelIndex>(s));
+        }
+      }
+    }
+    std::sort(order.begin(), order.end());
+    for (core::SubModelIndex s : order) {
+      located_.push_back(std::make_unique<LocatedOut>(
+          participant, topics.prefix + "located/" + model.submodels()[s].name, qos_));
+      located_.back()->wrench.header.frame_id = empty_;
+      located_.back()->point.header.frame_id = empty_;
+    }
+  }
 }
 
 void ServeOutputs::SetContacts(std::span<const core::Contact> contacts) {
@@ -95,6 +115,34 @@ void ServeOutputs::PublishEstimate(StampParts stamp, const core::EstimatorOutput
   for (std::size_t k = 0; k < ncontacts; ++k) {
     contacts_[k]->builder.Set(stamp, out.contact_wrenches[k]);
     (void)contacts_[k]->writer.Write(contacts_[k]->builder.message());
+  }
+  if (Due(contacts_every_)) {
+    PublishLocated(stamp, out);
+  }
+}
+
+void ServeOutputs::PublishLocated(StampParts stamp, const core::EstimatorOutput& out) {
+  const std::size_t n = std::min(located_.size(), out.located.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const core::LocatedContact& lc = out.located[k];
+    LocatedOut& o = *located_[k];
+    const bool found =
+        lc.status == core::LocationStatus::kLocated || lc.status == core::LocationStatus::kAmbiguous;
+    // frame_id points at the model's own name of the link (it outlives the writers; the
+    // writer only reads it): no copy per sample.
+    char* frame = found ? const_cast<char*>(model_.frames()[static_cast<std::size_t>(lc.link)]
+                                                 .name.c_str())
+                        : empty_;
+    const core::Vec3 p = found ? lc.point : core::Vec3::Zero();
+    const core::Vec3 f = found ? lc.force : core::Vec3::Zero();
+    const core::Vec3 m = p.cross(f);
+    o.wrench.header = {{stamp.sec, stamp.nanosec}, frame};
+    o.wrench.wrench.force = {f.x(), f.y(), f.z()};
+    o.wrench.wrench.torque = {m.x(), m.y(), m.z()};
+    o.point.header = {{stamp.sec, stamp.nanosec}, frame};
+    o.point.point = {p.x(), p.y(), p.z()};
+    (void)o.wrench_writer.Write(o.wrench);
+    (void)o.point_writer.Write(o.point);
   }
 }
 

@@ -40,7 +40,11 @@ class ServeOutputs {
   /// the rates of every estimate topic, so call it once per estimated sample.
   void PublishConsolidated(StampParts stamp, bool valid, bool imu_fresh,
                            const core::EstimatorOutput& out, ServeLog* log);
-  /// Cycle: per-limb tau_e, all joint torques and the contact wrenches of `out`, stamped.
+  /// Cycle: per-limb tau_e, all joint torques and the contact wrenches of `out`, stamped; and
+  /// per localised sub-model (estimator.localisation) the located contact: a WrenchStamped on
+  /// <prefix>located/<sub-model> (frame_id the link; the force at the located point, so its
+  /// moment about the link's origin is p x f) and a PointStamped on .../point (frame_id the
+  /// link, m), at the contacts' rate. Nothing located (none, not_point): zeros, frame_id "".
   void PublishEstimate(StampParts stamp, const core::EstimatorOutput& out, ServeLog* log);
   /// Cycle: every limb's joint-space setpoints from `control` (zeros for a limb without a
   /// controller). Float64MultiArray has no header: PublishDone says which sample they answer.
@@ -62,6 +66,18 @@ class ServeOutputs {
                const std::string& frame)
         : writer(p, topic, qos), builder(frame) {}
   };
+
+  /// One localised sub-model's located contact (messages filled in place; no allocation).
+  struct LocatedOut {
+    Writer<msg::WrenchStamped> wrench_writer;
+    Writer<msg::PointStamped> point_writer;
+    msg::WrenchStamped wrench{};
+    msg::PointStamped point{};
+    LocatedOut(const Participant& p, const std::string& topic, const QosSpec& qos)
+        : wrench_writer(p, topic, qos), point_writer(p, topic + "/point", qos) {}
+  };
+  /// Cycle: publishes out.located.
+  void PublishLocated(StampParts stamp, const core::EstimatorOutput& out);
 
   /// Cycle: whether a topic written every `every` samples is due at the current sample.
   [[nodiscard]] bool Due(int every) const {
@@ -86,6 +102,7 @@ class ServeOutputs {
   std::vector<std::unique_ptr<Float64ArrayBuilder>> setpoint_builders_;
   std::vector<std::unique_ptr<ContactOut>> contacts_;
   std::vector<std::string> contact_names_;
+  std::vector<std::unique_ptr<LocatedOut>> located_;  ///< in EstimatorOutput::located order
   Writer<msg::Header> done_writer_;
   char empty_[1] = "";
   msg::Header done_{{0, 0u}, empty_};

@@ -19,6 +19,7 @@ using Quaternion = geometry_msgs_msg_dds__Quaternion_;
 using Wrench = geometry_msgs_msg_dds__Wrench_;
 using WrenchStamped = geometry_msgs_msg_dds__WrenchStamped_;
 using AccelStamped = geometry_msgs_msg_dds__AccelStamped_;
+using PointStamped = geometry_msgs_msg_dds__PointStamped_;
 using JointState = sensor_msgs_msg_dds__JointState_;
 using Imu = sensor_msgs_msg_dds__Imu_;
 using InterfaceValue = control_msgs_msg_dds__InterfaceValue_;
@@ -43,6 +44,7 @@ WBE_DDS_TYPE(msg::Quaternion, geometry_msgs_msg_dds__Quaternion__desc)
 WBE_DDS_TYPE(msg::Wrench, geometry_msgs_msg_dds__Wrench__desc)
 WBE_DDS_TYPE(msg::WrenchStamped, geometry_msgs_msg_dds__WrenchStamped__desc)
 WBE_DDS_TYPE(msg::AccelStamped, geometry_msgs_msg_dds__AccelStamped__desc)
+WBE_DDS_TYPE(msg::PointStamped, geometry_msgs_msg_dds__PointStamped__desc)
 WBE_DDS_TYPE(msg::JointState, sensor_msgs_msg_dds__JointState__desc)
 WBE_DDS_TYPE(msg::Imu, sensor_msgs_msg_dds__Imu__desc)
 WBE_DDS_TYPE(msg::DynamicJointState, control_msgs_msg_dds__DynamicJointState__desc)

@@ -31,6 +31,15 @@ set_tests_properties(dds.python_client PROPERTIES
   ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
   TIMEOUT 300)
 
+# The located contact over DDS (issue 12): a forearm poke from `wbe sim --dds --lockstep`, the
+# located point and wrench read by a Python subscriber (domain 165).
+add_test(NAME dds.located_contact
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/located_test.py
+          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 165)
+set_tests_properties(dds.located_contact PROPERTIES
+  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
+  TIMEOUT 300)
+
 # `wbe experiment --dds` against `wbe serve` (domain 41): identify_elbow and a short stiffness
 # run and torque_tracking, each compared with the paper's target and with the same run in-process.
 add_test(NAME dds.experiment_over_dds

@@ -1,0 +1,180 @@
+#!/usr/bin/env python3
+"""The located contact over DDS (issue 12): `wbe serve` with estimator.localisation on both
+arms, fed by `wbe sim --dds --lockstep` poking the left forearm (two seeded pokes drawn on its
+collision surface); a Python subscriber (PyPI cyclonedds, scripts/wbe_dds_types.py) reads
+rt/wbe/located/l_upper_arm (WrenchStamped), .../point (PointStamped) and the left arm's tau_e.
+Checks, at full force: frame_id is l_forearm, the point within 2 cm of the truth (from the same
+scenario run without DDS: the pokes are seeded), the force within 10 % of the truth's, the
+wrist joints' tau_e within 0.05 N m of the truth's (l_wrist_prosup turns the forearm, so it
+carries the poke; pitch and yaw are beyond it: zero); nothing located (frame_id "") before the
+first poke.
+
+usage: located_test.py WBE_EXE SOURCE_DIR DOMAIN   (CYCLONEDDS_URI, PYTHONPATH from ctest)
+"""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+PATIENCE = 60.0
+POINT_TOLERANCE = 0.02   # [m] the issue's goal for this test
+WRIST_TOLERANCE = 0.05   # [N m]
+WRISTS = ["l_wrist_prosup", "l_wrist_pitch", "l_wrist_yaw"]
+
+
+def fail(message, *procs):
+    for p in procs:
+        if p.poll() is None:
+            p.kill()
+    print("FAIL: " + message, file=sys.stderr)
+    sys.exit(1)
+
+
+def main():
+    wbe, source, domain = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    sys.path.insert(0, os.path.join(source, "scripts"))
+    try:
+        from cyclonedds.core import Policy, Qos
+        from cyclonedds.domain import DomainParticipant
+        from cyclonedds.sub import DataReader
+        from cyclonedds.topic import Topic
+        from cyclonedds.util import duration
+        from wbe_dds_types import JointState, PointStamped, WrenchStamped
+    except ImportError as e:
+        fail(f"{e}: run scripts/setup.sh (it installs cyclonedds into .deps/python)")
+    tmp = tempfile.mkdtemp(prefix="wbe_located_")
+    # The configuration: config/icub.yaml with localisation on both arms.
+    with open(os.path.join(source, "config", "icub.yaml")) as f:
+        text = f.read()
+    text = text.replace("\nestimator:\n", "\nestimator:\n  localisation:\n    enabled: true\n"
+                        "    sub_models: [l_upper_arm, r_upper_arm]\n"
+                        "    force_noise: 0.05\n    moment_noise: 0.005\n    lever: 0.6\n", 1)
+    text = text.replace("\n  motors: motors.yaml\n",
+                        f"\n  motors: {os.path.join(source, 'config', 'motors.yaml')}\n", 1)
+    config = os.path.join(tmp, "icub.yaml")
+    with open(config, "w") as f:
+        f.write(text)
+    # The scenario: pokes_fixed.yaml's robot, two pokes on the left forearm.
+    with open(os.path.join(source, "config", "scenarios", "pokes_fixed.yaml")) as f:
+        scen = f.read()
+    head = scen.split("\npokes:\n")[0]
+    head = head.replace("actuators: ../actuators.yaml",
+                        f"actuators: {os.path.join(source, 'config', 'actuators.yaml')}")
+    head = head.replace("duration: 90.0", "duration: 1.3")
+    scenario = os.path.join(tmp, "poke_forearm.yaml")
+    with open(scenario, "w") as f:
+        f.write(head + "\npokes:\n  links: [l_forearm]\n  per_link: 2\n  seed: 3\n"
+                "  start: 0.3\n  ramp: 0.05\n  hold: 0.3\n  gap: 0.1\nsensors:\n  seed: 1\n"
+                "  ft: {stddev: [0.05, 0.05, 0.05, 0.005, 0.005, 0.005]}\n")
+    # The truth: the same scenario without DDS (seeded: the same pokes).
+    truth_log = os.path.join(tmp, "truth.jsonl")
+    run = subprocess.run([wbe, "sim", "--scenario", scenario, "--log", truth_log],
+                         capture_output=True, text=True, timeout=PATIENCE)
+    if run.returncode != 0:
+        fail(f"wbe sim: {run.stderr}")
+    truth = {}
+    with open(truth_log) as f:
+        for line in f:
+            row = json.loads(line)
+            poke = row["truth"]["poke"]
+            if poke is not None:
+                poke["tau_e"] = row["truth"]["external_joint_torques"]
+            truth[round(row["t"] * 1000)] = poke
+
+    serve = subprocess.Popen([wbe, "serve", "--config", config, "--domain", str(domain)],
+                             stderr=subprocess.PIPE, text=True)
+    participant = DomainParticipant(domain)
+    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
+              Policy.History.KeepLast(4096),
+              Policy.DataRepresentation(use_cdrv0_representation=True))
+    readers = {
+        "point": DataReader(participant, Topic(participant, "rt/wbe/located/l_upper_arm/point",
+                                               PointStamped), qos=qos),
+        "wrench": DataReader(participant, Topic(participant, "rt/wbe/located/l_upper_arm",
+                                                WrenchStamped), qos=qos),
+        "tau": DataReader(participant, Topic(participant, "rt/wbe/left_arm/external_torques",
+                                             JointState), qos=qos),
+    }
+    got = {k: {} for k in readers}
+    done = threading.Event()
+
+    def pump():
+        while not done.is_set():
+            idle = True
+            for k, r in readers.items():
+                for s in r.take(N=256):
+                    idle = False
+                    got[k][round(1000 * (s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec))] = s
+            if idle:
+                time.sleep(0.002)
+
+    thread = threading.Thread(target=pump, daemon=True)
+    thread.start()
+    start = time.monotonic()
+    while any(r.get_subscription_matched_status().current_count == 0 for r in readers.values()):
+        if time.monotonic() - start > PATIENCE or serve.poll() is not None:
+            fail("the subscriber never matched wbe serve's located writers", serve)
+        time.sleep(0.01)
+    sim = subprocess.run([wbe, "sim", "--dds", "--lockstep", "--config", config,
+                          "--domain", str(domain), "--scenario", scenario],
+                         capture_output=True, text=True, timeout=PATIENCE * 4)
+    sys.stderr.write(sim.stderr)
+    if sim.returncode != 0:
+        fail(f"wbe sim --dds exited with {sim.returncode}", serve)
+    steps = len(truth)
+    while time.monotonic() - start < PATIENCE and any(len(g) < steps for g in got.values()):
+        time.sleep(0.01)
+    done.set()
+    thread.join()
+    serve.send_signal(signal.SIGINT)
+    serve.wait(timeout=PATIENCE)
+    if serve.returncode != 0:
+        fail(f"wbe serve exited with {serve.returncode}: {serve.stderr.read()}")
+
+    at_full, quiet, worst_point, worst_wrist, worst_force = 0, 0, 0.0, 0.0, 0.0
+    for ms, poke in truth.items():
+        p, w, tau = got["point"].get(ms), got["wrench"].get(ms), got["tau"].get(ms)
+        if p is None or w is None or tau is None:
+            fail(f"no located point, wrench or tau_e for t = {ms} ms "
+                 f"({[len(g) for g in got.values()]} samples of {steps})")
+        if poke is None:
+            if 50 <= ms < 300:  # before the first poke, after the start-up transient
+                quiet += 1
+                if p.header.frame_id != "":
+                    fail(f"t = {ms} ms: located on {p.header.frame_id} while nothing touches")
+            continue
+        f_true = math.sqrt(sum(x * x for x in poke["force"]))
+        before = truth.get(ms - 1)
+        if before is None or before["force"] != poke["force"]:
+            continue  # on a ramp: the hold is where the force stays put
+        at_full += 1
+        if p.header.frame_id != "l_forearm" or w.header.frame_id != "l_forearm":
+            fail(f"t = {ms} ms: located on '{p.header.frame_id}', the poke is on l_forearm")
+        err = math.dist([p.point.x, p.point.y, p.point.z], poke["point"])
+        worst_point = max(worst_point, err)
+        force = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z]
+        worst_force = max(worst_force, math.dist(force, poke["force"]) / f_true)
+        effort = dict(zip(tau.name, tau.effort))
+        worst_wrist = max(worst_wrist, max(abs(effort[j] - poke["tau_e"][j]) for j in WRISTS))
+    print(f"{at_full} samples at full force: point error <= {1000 * worst_point:.2f} mm, "
+          f"force error <= {100 * worst_force:.1f} %, wrist tau_e error <= {worst_wrist:.4f} N m; "
+          f"{quiet} quiet samples with nothing located")
+    if at_full < 400 or quiet < 200:
+        fail("too few samples checked")
+    if worst_point > POINT_TOLERANCE:
+        fail(f"point error {worst_point} m > {POINT_TOLERANCE}")
+    if worst_force > 0.1:
+        fail(f"force error {worst_force}")
+    if worst_wrist > WRIST_TOLERANCE:
+        fail(f"wrist tau_e {worst_wrist} N m > {WRIST_TOLERANCE}")
+    print("PASS")
+
+
+if __name__ == "__main__":
+    main()
