@@ -273,11 +273,17 @@ void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residu
     return;
   }
   // The rule: the entry nearest the point located within the last `memory` seconds (of a
-  // contact not released since), else the most head-on entry (the force nearest the inward
-  // normal; ties to the first along the force).
+  // contact not released since), else, over each link's first entry along the force, the most
+  // head-on one (the force nearest the inward normal; ties to the first along the force).
   int chosen = 0;
   for (int i = 1; i < count; ++i) {
-    if (entries[static_cast<std::size_t>(i)].cos > entries[static_cast<std::size_t>(chosen)].cos) {
+    bool first_of_link = true;
+    for (int k = 0; k < i && first_of_link; ++k) {
+      first_of_link = entries[static_cast<std::size_t>(k)].link !=
+                      entries[static_cast<std::size_t>(i)].link;
+    }
+    if (first_of_link &&
+        entries[static_cast<std::size_t>(i)].cos > entries[static_cast<std::size_t>(chosen)].cos) {
       chosen = i;
     }
   }
