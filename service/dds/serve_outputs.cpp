@@ -126,8 +126,8 @@ void ServeOutputs::PublishLocated(StampParts stamp, const core::EstimatorOutput&
   for (std::size_t k = 0; k < n; ++k) {
     const core::LocatedContact& lc = out.located[k];
     LocatedOut& o = *located_[k];
-    const bool found =
-        lc.status == core::LocationStatus::kLocated || lc.status == core::LocationStatus::kAmbiguous;
+    const bool found = lc.status == core::LocationStatus::kLocated ||
+                       lc.status == core::LocationStatus::kAmbiguous;
     // frame_id points at the model's own name of the link (it outlives the writers; the
     // writer only reads it): no copy per sample.
     char* frame = found ? const_cast<char*>(model_.frames()[static_cast<std::size_t>(lc.link)]

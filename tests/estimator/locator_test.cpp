@@ -324,8 +324,8 @@ TEST(ContactLocator, EveryEntryInsideTheConeCounts) {
     EXPECT_EQ(out.entry_count, 2);
     EXPECT_LT((out.point - Vec3(0.5, 0.2, 0.01)).norm(), 1e-9);  // both head-on: the first
     // A contact that stays put near B (memory) picks B's entry...
-    locator.Locate(0, data, ForceAt(X_tag.Apply(Vec3(-0.21, 0.22, 0.01)), X_tag.R * Vec3(0, -9, 0)),
-                   1.0, &out);
+    const Vec3 near_b = X_tag.Apply(Vec3(-0.21, 0.22, 0.01));
+    locator.Locate(0, data, ForceAt(near_b, X_tag.R * Vec3(0, -9, 0)), 1.0, &out);
     ASSERT_EQ(out.status, LocationStatus::kLocated);
     locator.Locate(0, data, residual, 1.1, &out);
     EXPECT_LT((out.point - Vec3(-0.2, 0.2, 0.01)).norm(), 1e-9);
