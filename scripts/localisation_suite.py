@@ -385,7 +385,7 @@ def main():
         summaries[name] = (overall, per_link, loc_tau, fixed_tau)
         everything[name] = {"overall": overall, "per_link": per_link, "pokes": results}
     meta = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(start)),
-            "mode": "quick" if args.quick else "long",
+            "mode": ("quick" if args.quick else "long") + (", scored from earlier logs" if REUSE else ""),
             "command": "scripts/localisation_suite.py" + (" --quick" if args.quick else ""),
             "load": load, "wall": time.time() - start}
     checks_text = check(summaries, quiet, {n: everything[n]["pokes"] for n in everything})
