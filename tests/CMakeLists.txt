@@ -9,7 +9,7 @@ if(WBE_BUILD_SIM)
 endif()
 if(WBE_BUILD_SERVICE)
   list(APPEND wbe_test_modules replay service control dds scenarios pipeline security faults
-       mcap)
+       mcap localisation)
 endif()
 if(WBE_BUILD_SERVICE AND WBE_BUILD_SIM)
   list(APPEND wbe_test_modules offsets)  # wbe sim -> wbe replay --track-offsets

@@ -18,6 +18,21 @@
 
 namespace wbe::sim {
 
+/// One drawn poke (Scenario::pokes): a pure force at a point of a link's collision surface.
+struct DrawnPoke {
+  FrameIndex link = 0;
+  Vec3 point = Vec3::Zero();   ///< on the surface, link frame [m]
+  Vec3 normal = Vec3::Zero();  ///< the surface's outward unit normal there, link frame
+  Vec3 force = Vec3::Zero();   ///< at full force, link frame [N]
+  Push profile;                ///< start, ramp and hold (frame, point and force as above)
+};
+
+/// Setup: draws the pokes of `pokes` on the collision surfaces of the model's URDF (the
+/// core's STL reader, as the plant's colliders), with the robot at joint positions q0 for the
+/// reachability test. Throws ConfigError naming the scenario key of a link that is not in the
+/// model or has no collision geometry, or of a link where no reachable point was found.
+std::vector<DrawnPoke> DrawPokes(const core::Model& model, const Pokes& pokes, const VecX& q0);
+
 /// One sample at time t (all vectors sized once).
 struct SimSample {
   double t = 0.0;
@@ -42,6 +57,9 @@ struct SimSample {
   /// + random walk, without the white noise: ft - truth ft - noise, what a perfect offset
   /// tracker would subtract (URDF frame and direction).
   std::vector<Vec6> ft_offset;
+  /// The poke applied over this step (index into Simulation::pokes()), or -1: none.
+  int poke = -1;
+  Vec3 poke_force = Vec3::Zero();  ///< its force now (profile applied), link frame [N]
   // --- actuator state at t ---
   VecX voltage, current, rotor_angle, rotor_velocity;  ///< per motor
   VecX spring_torque, transmission_position;           ///< per joint
@@ -68,6 +86,8 @@ class Simulation {
   [[nodiscard]] const Plant& plant() const { return *plant_; }
   [[nodiscard]] const Actuators* actuators() const { return actuators_.get(); }
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
+  /// The scenario's pokes, drawn at setup (empty without `pokes`).
+  [[nodiscard]] const std::vector<DrawnPoke>& pokes() const { return pokes_; }
   [[nodiscard]] const core::Model& model() const { return model_; }
   /// The frames of sample().external_wrench.
   [[nodiscard]] const std::vector<FrameIndex>& truth_frames() const { return truth_frames_; }
@@ -88,6 +108,8 @@ class Simulation {
   std::vector<int> program_motor_;
   std::vector<core::JointIndex> setpoint_joint_;  ///< per scenario.pd.setpoints entry
   std::vector<FrameIndex> push_frame_;
+  std::vector<DrawnPoke> pokes_;
+  double poke_period_ = 0.0;
   std::vector<FrameIndex> truth_frames_;
   std::vector<FrameIndex> body_frame_;
   std::vector<int> truth_frame_of_submodel_;
