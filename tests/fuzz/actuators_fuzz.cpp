@@ -8,6 +8,13 @@
 #include "fuzz_util.hpp"
 #include "wbe/sim/actuators.hpp"
 
+// The model is loaded before fuzzing starts (LLVMFuzzerInitialize), so that its seconds under
+// ASan at -O0 do not count against the first input's -timeout.
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  (void)wbe::fuzz::Icub();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace wbe;
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -51,8 +51,20 @@ std::string Pick(FuzzedDataProvider& in, const std::vector<std::string>& known) 
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+// The model is loaded before fuzzing starts (LLVMFuzzerInitialize), so that its seconds under
+// ASan at -O0 do not count against the first input's -timeout.
+Setup& TheSetup() {
   static const std::unique_ptr<Setup> setup = std::make_unique<Setup>();
+  return *setup;
+}
+
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  (void)TheSetup();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  Setup* const setup = &TheSetup();
   core::ControlCycle& control = setup->control;
   FuzzedDataProvider in(data, size);
   // The decoded message.

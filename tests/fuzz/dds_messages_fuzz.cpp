@@ -255,6 +255,13 @@ void Float64Array(FuzzedDataProvider& in) {
 
 }  // namespace
 
+// The model is loaded before fuzzing starts (LLVMFuzzerInitialize), so that its seconds under
+// ASan at -O0 do not count against the first input's -timeout.
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  (void)wbe::fuzz::Icub();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   FuzzedDataProvider in(data, size);
   switch (in.ConsumeIntegralInRange<int>(0, 4)) {
