@@ -382,7 +382,7 @@ TEST(Simulation, PokesAreOnTheSurfaceReachableAndTheirTruthIsTheirForce) {
     EXPECT_LE(f, s.pokes.force_max);
     EXPECT_GE(-poke.force.dot(poke.normal) / f, cos_cone - 1e-12) << k;
     EXPECT_DOUBLE_EQ(poke.profile.start,
-                     s.pokes.start + k * (2 * s.pokes.ramp + s.pokes.hold + s.pokes.gap));
+                     s.pokes.start + static_cast<double>(k) * (2 * s.pokes.ramp + s.pokes.hold + s.pokes.gap));
     // On its link's surface: the line along the force crosses that surface at the point...
     const core::Frame& fr = model.frames()[poke.link];
     const core::LinkSurface& own = surfaces.links[surfaces.surface_of_frame[poke.link]];
