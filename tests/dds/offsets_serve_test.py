@@ -318,18 +318,25 @@ def run_test():
             die(f"saved offsets of {s} {saved[s]} differ from the last published {last[s][1]}")
     print(f"SIGINT: offsets saved to {offsets_file}")
 
+    def restart_and_compare(saved, force_bound, when, against):
+        """Starts serve and the plant again; every sensor's first offsets within force_bound
+        [N] and RESTART_TORQUE_TOL of `saved`; returns the worst (force, torque) errors."""
+        serve_start()
+        take_offsets()
+        sim_start(60.0)
+        first = first_per_sensor(lambda stamp: stamp < 1.0)
+        worst = (0.0, 0.0)
+        for s in SENSORS:
+            ef, et = errors(first[s][1], saved[s])
+            worst = (max(worst[0], ef), max(worst[1], et))
+            if ef > force_bound or et > RESTART_TORQUE_TOL:
+                die(f"{when}, the first offsets of {s} {first[s][1]} (t = {first[s][0]} s) "
+                    f"differ from {against} {saved[s]} by {ef:.4f} N, {et:.5f} N m")
+        return worst
+
     # --- 3. restart: the offsets are back; freeze, resume, reset, save -------------------------
-    serve_start()
-    take_offsets()
-    sim_start(60.0)
-    first = first_per_sensor(lambda stamp: stamp < 1.0)
-    worst = (0.0, 0.0)
-    for s in SENSORS:
-        ef, et = errors(first[s][1], saved[s])
-        worst = (max(worst[0], ef), max(worst[1], et))
-        if ef > RESTART_FORCE_TOL or et > RESTART_TORQUE_TOL:
-            die(f"after the restart, the first offsets of {s} {first[s][1]} (t = {first[s][0]} s) "
-                f"differ from the saved {saved[s]} by {ef:.4f} N, {et:.5f} N m")
+    worst = restart_and_compare(saved, RESTART_FORCE_TOL,
+                                "after the restart", "the saved")
     print(f"restart (SIGINT): first offsets within {worst[0]:.2e} N, {worst[1]:.2e} N m of the "
           f"saved ones (goal {RESTART_FORCE_TOL} N)")
 
@@ -403,18 +410,9 @@ def run_test():
     if [n for n in os.listdir(work) if n.endswith(".tmp")]:
         die(f"a temporary file was left beside the offsets file: {os.listdir(work)}")
     status_reader.take(N=1000)
-    serve_start()
-    take_offsets()
-    sim_start(60.0)
-    first = first_per_sensor(lambda stamp: stamp < 1.0)
-    worst = (0.0, 0.0)
-    for s in SENSORS:
-        ef, et = errors(first[s][1], saved[s])
-        worst = (max(worst[0], ef), max(worst[1], et))
-        # The goal, and closer than the start's (reset) offsets are to the saved ones.
-        if ef > min(RESTART_FORCE_TOL, 0.5 * change) or et > RESTART_TORQUE_TOL:
-            die(f"after kill -9, the first offsets of {s} {first[s][1]} differ from the ones "
-                f"save_offsets wrote {saved[s]} by {ef:.4f} N, {et:.5f} N m")
+    # The goal, and closer than the start's (reset) offsets are to the saved ones.
+    worst = restart_and_compare(saved, min(RESTART_FORCE_TOL, 0.5 * change),
+                                "after kill -9", "the ones save_offsets wrote")
     status = wait("a status from the new service", latest_status)
     if status.status_number > 1000 or not status.ft_offsets:
         die(f"status after kill -9: number {status.status_number}, "
