@@ -39,7 +39,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -74,6 +76,9 @@ struct Options {
   std::string security;
   std::vector<std::string> serve_args;  ///< appended to `wbe serve --domain N`
   std::vector<std::string> wrap;        ///< the service's command prefix
+  /// How the answers are taken: in a DDS listener, on Cyclone's receive thread, as ddsperf
+  /// takes its pongs (the default), or by a thread of this program blocked on a wait set.
+  bool listener = true;
 };
 
 Options Parse(int argc, char** argv) {
@@ -100,6 +105,12 @@ Options Parse(int argc, char** argv) {
       o.security = value();
     } else if (a == "--serve-arg") {
       o.serve_args.push_back(value());
+    } else if (a == "--receive") {
+      const std::string v = value();
+      if (v != "listener" && v != "waitset") {
+        throw std::invalid_argument("--receive: expected 'listener' or 'waitset', not '" + v + "'");
+      }
+      o.listener = v == "listener";
     } else if (a == "--wrap") {
       std::istringstream words(value());
       for (std::string w; words >> w;) {
@@ -109,7 +120,7 @@ Options Parse(int argc, char** argv) {
       throw std::invalid_argument("unknown argument '" + a +
                                   "' (expected --wbe PATH [--domain N] [--seconds S] "
                                   "[--rate HZ] [--warmup S] [--security PKI_DIR] "
-                                  "[--serve-arg ARG]... [--wrap CMD])");
+                                  "[--serve-arg ARG]... [--wrap CMD] [--receive listener|waitset])");
     }
   }
   if (o.wbe.empty()) {
@@ -294,14 +305,15 @@ int Run(const Options& o) {
   const auto total = warm + static_cast<std::size_t>(std::llround(o.seconds * o.rate_hz));
   std::vector<std::int64_t> sent(total, 0);
   // Paths: 0 every limb's setpoints, 1 the estimate, 2 left_arm tau_e, 3 every limb's tau_e,
-  // 4 setpoints_done.
-  std::vector<Path> paths(5);
-  const char* kNames[] = {"setpoints_all_limbs", "estimate", "tau_e_left_arm", "tau_e_all_limbs",
-                          "setpoints_done"};
+  // 4 setpoints_done, 5 left_arm setpoints (the first written).
+  std::vector<Path> paths(6);
+  const char* kNames[] = {"setpoints_all_limbs", "estimate",       "tau_e_left_arm",
+                          "tau_e_all_limbs",     "setpoints_done", "setpoints_left_arm"};
   const std::size_t nlimbs = config.limbs.size();
   // The setpoints are matched through the estimate: without it they are not measured.
   const std::size_t kTopics[] = {estimate_on ? nlimbs : 0u, estimate_on ? 1u : 0u,
-                                 tau_on ? 1u : 0u, tau_on ? nlimbs : 0u, 1};
+                                 tau_on ? 1u : 0u,          tau_on ? nlimbs : 0u,
+                                 1,                         estimate_on ? 1u : 0u};
   for (std::size_t i = 0; i < paths.size(); ++i) {
     paths[i] = {kNames[i], std::vector<std::int64_t>(total, 0),
                 std::vector<std::uint32_t>(total, 0), kTopics[i]};
@@ -334,20 +346,15 @@ int Run(const Options& o) {
     p.arrival[i] = std::max(p.arrival[i], now);
   };
 
-  std::thread receiver([&] {
-    dds::WaitSet waitset(participant);
-    for (const auto& r : tau_readers) {
-      waitset.Attach(*r);
-    }
-    for (const auto& r : setpoint_readers) {
-      waitset.Attach(*r);
-    }
-    waitset.Attach(estimate_reader);
-    waitset.Attach(done_reader);
-    dds::Sample<dds::msg::JointState> tau;
-    dds::Sample<dds::msg::Float64MultiArray> setpoint;
-    dds::Sample<dds::msg::Estimate> estimate;
-    dds::Sample<dds::msg::Header> header;
+  // Takes every answer waiting, from the listener (on Cyclone's receive thread) or from the wait
+  // set's thread; one call at a time.
+  std::mutex take_mutex;
+  dds::Sample<dds::msg::JointState> tau;
+  dds::Sample<dds::msg::Float64MultiArray> setpoint;
+  dds::Sample<dds::msg::Estimate> estimate;
+  dds::Sample<dds::msg::Header> header;
+  const std::function<void()> take_all = [&] {
+    const std::lock_guard<std::mutex> lock(take_mutex);
     dds_sample_info_t info{};
     const auto index = [&](double t) -> long long {
       const long long k = std::llround((t - 1.0) / dt);
@@ -358,34 +365,69 @@ int Run(const Options& o) {
       return k;
     };
     const auto now = [] { return Clock::now().time_since_epoch().count(); };
-    while (!done.load()) {
-      (void)waitset.Wait(DDS_MSECS(20));
-      for (std::size_t l = 0; l < nlimbs; ++l) {
-        while (setpoint_readers[l]->Take(&setpoint, &info) > 0) {
-          setpoint_arrivals[l].emplace_back(info.source_timestamp, now());
-        }
-      }
-      while (estimate_reader.Take(&estimate, &info) > 0) {
-        const long long k = index(dds::SecondsOf(estimate->header));
-        answer(paths[1], k, nullptr, now());
-        estimate_sources.emplace_back(info.source_timestamp, k);
-      }
-      for (std::size_t l = 0; l < tau_readers.size(); ++l) {
-        while (tau_readers[l]->Take(&tau, &info) > 0) {
-          const std::int64_t t = now();
-          const long long k = index(dds::SecondsOf(tau->header));
-          if (config.limbs[l].name == "left_arm") {
-            answer(paths[2], k, nullptr, t);
-          }
-          answer(paths[3], k, &tau_seen[l], t);
-        }
-      }
-      while (done_reader.Take(&header, &info) > 0) {
-        answer(paths[4], index(dds::FromStamp(header->stamp.sec, header->stamp.nanosec)),
-               nullptr, now());
+    for (std::size_t l = 0; l < nlimbs; ++l) {
+      while (setpoint_readers[l]->Take(&setpoint, &info) > 0) {
+        setpoint_arrivals[l].emplace_back(info.source_timestamp, now());
       }
     }
-  });
+    while (estimate_reader.Take(&estimate, &info) > 0) {
+      const long long k = index(dds::SecondsOf(estimate->header));
+      answer(paths[1], k, nullptr, now());
+      estimate_sources.emplace_back(info.source_timestamp, k);
+    }
+    for (std::size_t l = 0; l < tau_readers.size(); ++l) {
+      while (tau_readers[l]->Take(&tau, &info) > 0) {
+        const std::int64_t t = now();
+        const long long k = index(dds::SecondsOf(tau->header));
+        if (config.limbs[l].name == "left_arm") {
+          answer(paths[2], k, nullptr, t);
+        }
+        answer(paths[3], k, &tau_seen[l], t);
+      }
+    }
+    while (done_reader.Take(&header, &info) > 0) {
+      answer(paths[4], index(dds::FromStamp(header->stamp.sec, header->stamp.nanosec)),
+             nullptr, now());
+    }
+  };
+  std::vector<dds_entity_t> answer_readers;
+  for (const auto& r : tau_readers) {
+    answer_readers.push_back(r->handle());
+  }
+  for (const auto& r : setpoint_readers) {
+    answer_readers.push_back(r->handle());
+  }
+  answer_readers.push_back(estimate_reader.handle());
+  answer_readers.push_back(done_reader.handle());
+  dds_listener_t* listener = nullptr;
+  std::thread receiver;
+  if (o.listener) {
+    listener = dds_create_listener(const_cast<std::function<void()>*>(&take_all));
+    dds_lset_data_available(listener, [](dds_entity_t, void* arg) {
+      (*static_cast<const std::function<void()>*>(arg))();
+    });
+    for (const dds_entity_t r : answer_readers) {
+      if (dds_set_listener(r, listener) < 0) {
+        throw std::runtime_error("cannot set a listener on an answer reader");
+      }
+    }
+  } else {
+    receiver = std::thread([&] {
+      dds::WaitSet waitset(participant);
+      for (const auto& r : tau_readers) {
+        waitset.Attach(*r);
+      }
+      for (const auto& r : setpoint_readers) {
+        waitset.Attach(*r);
+      }
+      waitset.Attach(estimate_reader);
+      waitset.Attach(done_reader);
+      while (!done.load()) {
+        (void)waitset.Wait(DDS_MSECS(20));
+        take_all();
+      }
+    });
+  }
 
   ProcStats before{};
   auto measure_start = Clock::now();
@@ -413,7 +455,14 @@ int Run(const Options& o) {
   const double wall = std::chrono::duration<double>(Clock::now() - measure_start).count();
   const ProcStats after = ReadProc(serve);
   done.store(true);
-  receiver.join();
+  if (listener != nullptr) {
+    for (const dds_entity_t r : answer_readers) {
+      (void)dds_set_listener(r, nullptr);  // waits for a callback under way
+    }
+    dds_delete_listener(listener);
+  } else {
+    receiver.join();
+  }
   kill(serve, SIGINT);
   int status = 0;
   waitpid(serve, &status, 0);
@@ -430,6 +479,9 @@ int Run(const Options& o) {
       const auto k = static_cast<std::size_t>(it->second);
       if (arrival >= sent[k]) {
         answer(paths[0], it->second, &setpoint_seen[l], arrival);
+        if (config.limbs[l].name == "left_arm") {
+          answer(paths[5], it->second, nullptr, arrival);
+        }
       }
     }
   }

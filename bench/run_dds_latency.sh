@@ -45,7 +45,8 @@ p50 = statistics.median(num("50%", l) for l in lines) if lines else float("nan")
 p99 = statistics.median(num("99%", l) for l in lines) if lines else float("nan")
 mx = max((num("max", l) for l in lines), default=float("nan"))
 cnt = sum(int(re.search(r"cnt (\d+)", l).group(1)) for l in lines)
-rows = [("sample -> every limb's setpoints", "setpoints_all_limbs", p50 / 2 + 20, None),
+rows = [("sample -> left_arm setpoints (first)", "setpoints_left_arm", p50 / 2 + 20, None),
+        ("sample -> every limb's setpoints", "setpoints_all_limbs", p50 / 2 + 20, None),
         ("sample -> estimate (rt/wbe/estimate)", "estimate", None, None),
         ("sample -> left_arm tau_e", "tau_e_left_arm", None, None),
         ("sample -> every limb's tau_e", "tau_e_all_limbs", p50, 2 * p99),
