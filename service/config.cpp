@@ -270,7 +270,7 @@ void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& pa
   reader.ForEachKey(
       node, path,
       {"domain_id", "topic_prefix", "input_prefix", "stale_periods", "status_rate_hz", "qos",
-       "security", "outputs", "realtime", "diagnostics"},
+       "security", "outputs", "realtime", "diagnostics", "cycle"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "domain_id") {
           // Cyclone DDS accepts domain ids 0..232 (the RTPS port mapping's limit).
@@ -291,6 +291,16 @@ void ReadDds(const Reader& reader, const YAML::Node& node, const std::string& pa
           dds->status_rate_hz = reader.NumberAtLeast(value, key_path, 0.0, true);
         } else if (key == "diagnostics") {
           ReadDiagnostics(reader, value, key_path, dds);
+        } else if (key == "cycle") {
+          const std::string cycle = reader.String(value, key_path);
+          if (cycle == "listener") {
+            dds->cycle = DdsCycle::kListener;
+          } else if (cycle == "waitset") {
+            dds->cycle = DdsCycle::kWaitSet;
+          } else {
+            reader.Fail(value, key_path,
+                        "expected one of listener, waitset; got '" + cycle + "'");
+          }
         } else if (key == "security") {
           ReadDdsSecurity(reader, value, key_path, dds);
         } else if (key == "outputs") {

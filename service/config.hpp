@@ -57,6 +57,13 @@ struct LimbConfig {
 
 enum class DdsReliability { kReliable, kBestEffort };
 
+/// dds.cycle: which thread runs a joint state's cycle in `wbe serve` (docs/serve_performance.md).
+/// kListener: a DDS listener on the joint-state reader, on Cyclone's receive thread that
+/// delivered the sample (no hand-over between threads; the first sample after a start or a stale
+/// spell still goes to the service's thread). kWaitSet: the service's thread, woken by a wait
+/// set over every input.
+enum class DdsCycle { kListener, kWaitSet };
+
 /// dds.outputs.<topic>.rate_hz: how often one estimate output is written
 /// (docs/serve_performance.md). Topics: estimate, joint_torques, external_torques (every limb's),
 /// contacts (every contact's). Setpoints and setpoints_done are always written every sample.
@@ -98,6 +105,7 @@ struct DdsConfig {
   std::filesystem::path security_dir;
   std::vector<OutputRate> output_rates;  ///< dds.outputs; a topic not listed: every sample
   RealtimeConfig realtime;               ///< dds.realtime
+  DdsCycle cycle = DdsCycle::kListener;  ///< dds.cycle
 };
 
 /// controller: the regulators of `wbe serve` and the experiments (docs/config.md).

@@ -1,9 +1,12 @@
 #include "service/dds/serve.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <optional>
+#include <thread>
 
 #include "service/controller_setup.hpp"
 #include "service/dds/serve_commands.hpp"
@@ -106,6 +109,7 @@ struct Service::Impl {
 
   Participant participant;
   WaitSet waitset;
+  WaitSet idle_waitset;  ///< commands and the guard only: the service's thread (dds.cycle listener)
   ServeInputs inputs;
   ServeOutputs outputs;
   ServeOffsets offsets;
@@ -137,6 +141,7 @@ struct Service::Impl {
                 controllers.unavailable),
         participant(c.dds.domain_id, c.dds.security_dir),
         waitset(participant),
+        idle_waitset(participant),
         inputs(participant, topics, c, m, &waitset),
         outputs(participant, topics, c, m),
         offsets(participant, topics, config, &cycle),
@@ -173,6 +178,96 @@ struct Service::Impl {
     }
     next_status = log.now();
     next_diagnostics = next_status;
+    commands.AttachTo(&idle_waitset);
+  }
+
+  // dds.cycle listener (Run only): a joint state's cycle runs on the receive thread that
+  // delivered it. `busy` makes that thread and the service's thread take turns without waiting
+  // on each other: whoever finds it set leaves the work to the one that holds it.
+  std::atomic<bool> busy{false};
+  std::atomic<bool> failed{false};
+  std::exception_ptr failure;  ///< what failed on the receive thread (set before `failed`)
+
+  static void OnJointState(dds_entity_t /*reader*/, void* arg) noexcept {
+    static_cast<Impl*>(arg)->ReceiveThreadCycle();
+  }
+
+  /// Cycle, on Cyclone's receive thread: the steady state only (a sample after the first of a
+  /// start or a stale spell, which may wait for its sensors: the service's thread does those).
+  /// Busy or not the steady state: wakes the service's thread, which takes the sample.
+  void ReceiveThreadCycle() noexcept {
+    if (busy.exchange(true, std::memory_order_acquire)) {
+      idle_waitset.Trigger();
+      return;
+    }
+    try {
+      if (joint_received && !counters.inputs_stale) {
+        inputs.DrainSensors(false, &cycle.inputs(), &counters, &log);
+        while (inputs.TakeJointState()) {
+          ProcessJointState(log.now());
+          ++counters.receive_thread_cycles;
+        }
+      } else {
+        idle_waitset.Trigger();
+      }
+    } catch (...) {
+      if (!failed.load(std::memory_order_relaxed)) {
+        failure = std::current_exception();
+        failed.store(true, std::memory_order_release);
+      }
+      idle_waitset.Trigger();
+    }
+    busy.store(false, std::memory_order_release);
+  }
+
+  /// dds.cycle listener: when the service's thread must look next. While joint states come on
+  /// time the receive thread does the cycles, so that is when the next one would be late (1.5
+  /// periods after the last), or the status or diagnostics are due; otherwise (none yet, late,
+  /// stale) every `half` a period, as the wait set's loop, for the setpoint guard and the
+  /// staleness check.
+  SteadyTime NextWake(SteadyTime now, std::chrono::nanoseconds half) const {
+    SteadyTime next = next_status;
+    if (diagnostics) {
+      next = std::min(next, next_diagnostics);
+    }
+    const SteadyTime late = last_joint_arrival + Duration(1.5 * period);
+    const bool on_time = joint_received && !counters.inputs_stale && late > now;
+    next = std::min(next, on_time ? late : now + half);
+    return std::max(next, now);
+  }
+
+  /// dds.cycle listener: the service's thread waits for commands, the guard (the receive thread
+  /// passing work on, a stop) or half a period, then takes its turn: whatever the receive thread
+  /// left, commands, staleness, the status and diagnostics.
+  void RunWithListener(const std::atomic<bool>& stop, std::chrono::nanoseconds timeout) {
+    dds_listener_t* listener = dds_create_listener(this);
+    if (listener == nullptr) {
+      throw DdsError("cannot create a DDS listener for " + inputs.joint_topic());
+    }
+    dds_lset_data_available(listener, &Impl::OnJointState);
+    const dds_return_t rc = dds_set_listener(inputs.joint_reader_handle(), listener);
+    if (rc < 0) {
+      dds_delete_listener(listener);
+      throw DdsError("cannot set a DDS listener on '" + inputs.joint_topic() +
+                     "': " + std::string(Retcode(rc)));
+    }
+    std::chrono::nanoseconds wait = timeout;
+    while (!stop.load(std::memory_order_relaxed) && !failed.load(std::memory_order_acquire)) {
+      (void)idle_waitset.Wait(static_cast<dds_duration_t>(wait.count()));
+      while (busy.exchange(true, std::memory_order_acquire)) {
+        std::this_thread::yield();  // the receive thread is in a cycle: tens of microseconds
+      }
+      Spin(std::chrono::nanoseconds(0));
+      const SteadyTime now = log.now();
+      wait = std::chrono::duration_cast<std::chrono::nanoseconds>(NextWake(now, timeout) - now);
+      busy.store(false, std::memory_order_release);
+    }
+    // Returns once a callback under way has finished: nothing runs on the receive thread after.
+    (void)dds_set_listener(inputs.joint_reader_handle(), nullptr);
+    dds_delete_listener(listener);
+    if (failed.load(std::memory_order_acquire)) {
+      std::rethrow_exception(failure);
+    }
   }
 
   /// Setup (at start and after set_contacts): outputs and status follow the active contacts.
@@ -428,6 +523,10 @@ void Service::Spin(std::chrono::nanoseconds timeout) { impl_->Spin(timeout); }
 void Service::Run(const std::atomic<bool>& stop) {
   const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::duration<double>(0.5 * impl_->period));
+  if (impl_->config.dds.cycle == DdsCycle::kListener) {
+    impl_->RunWithListener(stop, timeout);
+    return;
+  }
   while (!stop.load(std::memory_order_relaxed)) {
     Spin(timeout);
   }

@@ -77,6 +77,7 @@ struct ServiceCounters {
   std::uint64_t status_published = 0;
   std::uint64_t diagnostics_published = 0;  ///< DiagnosticArrays written (dds.diagnostics)
   std::uint64_t zero_setpoints_published = 0;  ///< setpoint sets forced to zero (stale)
+  std::uint64_t receive_thread_cycles = 0;  ///< cycles run on a DDS receive thread (dds.cycle)
   bool inputs_stale = true;       ///< no joint state yet, or none for > stale_periods
   bool estimates_valid = false;   ///< the latest estimate is usable
 };
@@ -95,7 +96,12 @@ class Service {
   /// Waits up to `timeout` for input, then handles everything pending: inputs, commands, the
   /// staleness check and the status when due.
   void Spin(std::chrono::nanoseconds timeout);
-  /// Spins until `stop` becomes true (checked at least every sample period).
+  /// Runs until `stop` becomes true (checked at least every 1.5 sample periods; a Trigger of the
+  /// wait sets is not needed). dds.cycle listener (the default): a joint state's cycle runs on
+  /// the DDS receive thread that delivered it, everything else (the first sample of a start or
+  /// a stale spell, commands, staleness, status, diagnostics) on this thread, the two taking
+  /// turns without blocking each other; waitset: Spin in a loop on this thread. Rethrows what a
+  /// cycle on the receive thread threw.
   void Run(const std::atomic<bool>& stop);
 
   [[nodiscard]] const ServiceCounters& counters() const;

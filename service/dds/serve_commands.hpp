@@ -44,6 +44,8 @@ class ServeCommands {
   ServeCommands(const Participant& participant, const Topics& topics, Target target,
                 WaitSet* waitset);
 
+  /// Setup: wake `waitset` too when a command comes.
+  void AttachTo(WaitSet* waitset) { waitset->Attach(reader_); }
   /// Takes and runs every waiting command.
   void Poll(ServeLog* log);
   /// After a cycle: answers the calibration whose last sample the cycle just took.

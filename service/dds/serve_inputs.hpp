@@ -63,6 +63,7 @@ class ServeInputs {
   [[nodiscard]] std::uint64_t dropped(std::size_t i) const { return dropped_[i]; }
   [[nodiscard]] int matched(std::size_t i) const;
   [[nodiscard]] const std::string& joint_topic() const { return joint_reader_.topic_name(); }
+  [[nodiscard]] dds_entity_t joint_reader_handle() const { return joint_reader_.handle(); }
   /// Whether sensor s has a reading that counts (since the start, or since the restart).
   [[nodiscard]] bool ft_received(std::size_t s) const { return ft_received_[s]; }
   [[nodiscard]] bool imu_received() const { return imu_received_; }

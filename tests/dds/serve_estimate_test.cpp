@@ -1,14 +1,18 @@
 /// The consolidated <prefix>estimate and the per-topic rates of `wbe serve`
-/// (service/dds/serve_estimate.hpp, service/serve_config.hpp, docs/serve_performance.md), in
-/// process; `wbe serve --rt` as the built program. Domains 170..179.
+/// (service/dds/serve_estimate.hpp, service/serve_config.hpp, docs/serve_performance.md) and
+/// which thread runs the cycle (dds.cycle), in process; `wbe serve --rt` as the built program.
+/// Domains 170..179.
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "service/config.hpp"
@@ -161,6 +165,102 @@ TEST_F(ServeEstimateTest, RatesWriteEveryNthSampleAndRateZeroCreatesNoWriter) {
   EXPECT_EQ(contact.matched(), 0);  // rate 0: no writer at all
 }
 
+/// Service::Run with either dds.cycle: every step estimated once, in order, with the same
+/// torques for the same inputs whichever thread ran it (the first sample on the service's
+/// thread, the steady state's on the receive thread with the listener), and a command answered
+/// while the cycles run. The test thread reads nothing of the service's until Run has returned:
+/// what it sees comes over DDS.
+class ServeCycleTest : public ServeEstimateTest,
+                       public ::testing::WithParamInterface<DdsCycle> {};
+
+TEST_P(ServeCycleTest, RunEstimatesEveryStepInOrderAndAnswersCommands) {
+  const DdsCycle cycle = GetParam();
+  configure_ = [cycle](Config* c) { c->dds.cycle = cycle; };
+  StartService(cycle == DdsCycle::kListener ? 173 : 174, "left_arm", 1000);
+  ASSERT_FALSE(HasFatalFailure());
+  const Topics& topics = service_->topics();
+  Reader<msg::Estimate> estimate(*participant_, topics.estimate, KeepAll());
+  ASSERT_TRUE(WaitFor([&] { return estimate.matched() == 1; }));
+  q_.assign(names_.size(), 0.1);
+
+  std::atomic<bool> stop{false};
+  std::exception_ptr failure;
+  std::thread runner([&] {
+    try {
+      service_->Run(stop);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  constexpr int kSteps = 40;
+  std::vector<long long> stamps;
+  std::vector<std::vector<double>> torques;
+  const auto take = [&] {
+    Sample<msg::Estimate> e;
+    dds_sample_info_t info{};
+    while (estimate.Take(&e, &info) == 1) {
+      stamps.push_back(std::llround(1e3 * SecondsOf(e->header)));
+      torques.emplace_back(e->joint_torques._buffer,
+                           e->joint_torques._buffer + e->joint_torques._length);
+    }
+  };
+  for (int k = 1; k <= kSteps; ++k) {
+    PublishStep(k);
+    // One step at a time, as a plant at its rate: the next sample only after this estimate.
+    ASSERT_TRUE(WaitFor([&] {
+      take();
+      return stamps.size() == static_cast<std::size_t>(k);
+    })) << "step " << k << " was not estimated";
+    if (k == kSteps / 2) {
+      std::string set_mode = "set_mode", left_arm = "left_arm", off = "off";
+      msg::Command c{};
+      c.request_id = 42;
+      c.command = set_mode.data();
+      c.limb = left_arm.data();
+      c.mode = off.data();
+      ASSERT_EQ(commands_->Write(c), DDS_RETCODE_OK);
+      Sample<msg::CommandReply> reply;
+      ASSERT_TRUE(TakeOne(*replies_, &reply)) << "no reply while the cycles run";
+      EXPECT_EQ(reply->request_id, 42u);
+      EXPECT_TRUE(reply->success) << reply->reason;
+    }
+  }
+  stop = true;
+  runner.join();
+  ASSERT_FALSE(failure) << "Run threw";
+
+  std::vector<long long> expected;
+  for (int k = 1; k <= kSteps; ++k) {
+    expected.push_back(k);
+  }
+  EXPECT_EQ(stamps, expected);
+  ASSERT_EQ(torques.size(), static_cast<std::size_t>(kSteps));
+  for (int k = 1; k < kSteps; ++k) {
+    ASSERT_EQ(torques[k].size(), torques[0].size());
+    for (std::size_t j = 0; j < torques[0].size(); ++j) {
+      // Still inputs, so the same torques; only rounding may differ.
+      EXPECT_NEAR(torques[k][j], torques[0][j], 1e-12) << "step " << k + 1 << ", joint " << j;
+    }
+  }
+  EXPECT_EQ(service_->counters().estimates, static_cast<std::uint64_t>(kSteps));
+  EXPECT_EQ(service_->counters().estimator_errors, 0u);
+  if (cycle == DdsCycle::kListener) {
+    // The first sample starts the cycle on the service's thread; of the rest most run where they
+    // arrive (one that comes while the service's thread holds the turn is left to it).
+    EXPECT_GE(service_->counters().receive_thread_cycles, static_cast<std::uint64_t>(kSteps / 2));
+    EXPECT_LT(service_->counters().receive_thread_cycles, static_cast<std::uint64_t>(kSteps));
+  } else {
+    EXPECT_EQ(service_->counters().receive_thread_cycles, 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cycles, ServeCycleTest,
+                         ::testing::Values(DdsCycle::kListener, DdsCycle::kWaitSet),
+                         [](const ::testing::TestParamInfo<DdsCycle>& param) {
+                           return std::string(param.param == DdsCycle::kListener ? "Listener"
+                                                                                : "WaitSet");
+                         });
+
 TEST(ServeConfig, OutputRatesAndRealtimeAreReadStrictlyWithTheirLocation) {
   const auto load = [](const std::string& dds) {
     return LoadConfigFromString("dds:\n" + dds, "serve.yaml", ".");
@@ -178,6 +278,9 @@ TEST(ServeConfig, OutputRatesAndRealtimeAreReadStrictlyWithTheirLocation) {
   EXPECT_EQ(c.dds.realtime.priority, 40);
   EXPECT_EQ(c.dds.realtime.cpu, 1);
   EXPECT_FALSE(c.dds.realtime.lock_memory);
+  EXPECT_EQ(c.dds.cycle, DdsCycle::kListener);  // the default
+  EXPECT_EQ(load("  cycle: waitset\n").dds.cycle, DdsCycle::kWaitSet);
+  EXPECT_EQ(load("  cycle: listener\n").dds.cycle, DdsCycle::kListener);
 
   const auto error = [&](const std::string& dds) {
     try {
@@ -196,6 +299,10 @@ TEST(ServeConfig, OutputRatesAndRealtimeAreReadStrictlyWithTheirLocation) {
   EXPECT_NE(error("  realtime: {priority: 100}\n").find("dds.realtime.priority"),
             std::string::npos);
   EXPECT_NE(error("  realtime: {nice: 1}\n").find("dds.realtime.nice"), std::string::npos);
+  EXPECT_NE(error("  cycle: polling\n")
+                .find("serve.yaml:2:10: dds.cycle: expected one of listener, waitset; got 'polling'"),
+            std::string::npos)
+      << error("  cycle: polling\n");
 
   // A rate that does not divide the sample rate, or above it: refused where it was written.
   const Config odd = load("  outputs:\n    joint_torques: {rate_hz: 300}\n");
