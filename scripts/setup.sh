@@ -27,7 +27,7 @@ readonly APT_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libsimdjson-dev libzstd-dev liblz4-dev zlib1g-dev libssl-dev openssl
-  clang-14 libfuzzer-14-dev valgrind
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev valgrind
   python3 python3-pip python3-venv python3-matplotlib python3-yaml
 )
 
