@@ -55,7 +55,9 @@ fi
 mkdir -p "${logs}"
 export CYCLONEDDS_URI="file://${root}/config/cyclonedds-loopback.xml"
 export PYTHONPATH="${root}/.deps/python${PYTHONPATH:+:${PYTHONPATH}}"
-sim_args=(--dds --realtime --domain "${domain}" --scenario "${scenario}")
+# --rt: SCHED_FIFO for the plant when the system allows it (said once when not): at normal
+# priority its 1 kHz pacing waits for a CPU behind the service (docs/dds.md, "Pacing").
+sim_args=(--dds --realtime --rt --domain "${domain}" --scenario "${scenario}")
 if [[ -n "${duration}" ]]; then
   sim_args+=(--duration "${duration}")
 fi

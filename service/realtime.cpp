@@ -16,7 +16,7 @@ std::string Refused(const char* what, int error) {
 
 }  // namespace
 
-RealtimeGranted ApplyRealtime(const RealtimeConfig& rt, std::FILE* log) {
+RealtimeGranted ApplyRealtime(const RealtimeConfig& rt, std::FILE* log, const char* who) {
   RealtimeGranted granted;
   if (!rt.enabled) {
     granted.summary = "off";
@@ -59,7 +59,7 @@ RealtimeGranted ApplyRealtime(const RealtimeConfig& rt, std::FILE* log) {
   granted.summary = parts;
   const bool all = granted.fifo && (granted.locked || !rt.lock_memory) &&
                    (granted.pinned || rt.cpu < 0);
-  std::fprintf(log, "wbe serve: real time: %s%s\n", parts.c_str(),
+  std::fprintf(log, "%s: real time: %s%s\n", who, parts.c_str(),
                all ? "" : "; running on without what was refused");
   std::fflush(log);
   return granted;

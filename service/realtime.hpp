@@ -1,5 +1,6 @@
 #pragma once
-/// Real-time options of `wbe serve` (dds.realtime, `wbe serve --rt`; docs/serve_performance.md):
+/// Real-time options of `wbe serve` (dds.realtime, `wbe serve --rt`; docs/serve_performance.md)
+/// and of the plant's pacing (`wbe sim --dds --realtime --rt`; docs/sim.md):
 /// SCHED_FIFO at a priority, mlockall and a CPU affinity, asked for once at setup, before the
 /// DDS participant exists, so that Cyclone's threads inherit them. When the system refuses
 /// (no CAP_SYS_NICE, a memlock limit, a CPU outside the set), it is said once on the log and the
@@ -21,8 +22,9 @@ struct RealtimeGranted {
   std::string summary;
 };
 
-/// Setup: asks for what `rt` says (nothing unless rt.enabled); logs each refusal once on `log`.
-/// Never throws for a refusal.
-RealtimeGranted ApplyRealtime(const RealtimeConfig& rt, std::FILE* log);
+/// Setup: asks for what `rt` says (nothing unless rt.enabled); logs what it got and each
+/// refusal in one line on `log`, "<who>: real time: ...". Never throws for a refusal.
+RealtimeGranted ApplyRealtime(const RealtimeConfig& rt, std::FILE* log,
+                              const char* who = "wbe serve");
 
 }  // namespace wbe::service

@@ -7,6 +7,8 @@
 
 #include <string>
 
+#include "service/config.hpp"
+
 namespace wbe::sim {
 class Simulation;
 }
@@ -32,6 +34,9 @@ struct SimDdsOptions {
   double ft_dropout_start = -1.0;
   double ft_dropout_duration = 0.0;
   double lockstep_timeout = 10.0;  ///< [s] to wait for wbe serve at each step
+  /// --rt, --rt-priority, --cpu: SCHED_FIFO (and a CPU) for the plant's threads, so that its
+  /// 1 kHz pacing does not wait for a CPU (docs/sim.md, "Pacing"); no memory locking.
+  RealtimeConfig realtime{false, 20, -1, false};
 };
 
 /// Setup errors (files, names) throw with the file and key; a lock-step timeout throws naming

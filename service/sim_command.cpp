@@ -333,6 +333,16 @@ void AddSimCommand(CLI::App& app) {
                   "With --dds: DDS Security: the directory of this participant's identity "
                   "(overrides dds.security.dir; docs/security.md)")
       ->needs(dds_flag);
+  cmd->add_flag("--rt", dds->realtime.enabled,
+                "With --dds: ask for SCHED_FIFO for the plant's threads (steady 1 kHz pacing); a "
+                "refusal is said once and the plant runs on")
+      ->needs(dds_flag);
+  cmd->add_option("--rt-priority", dds->realtime.priority, "With --rt: the SCHED_FIFO priority")
+      ->check(CLI::Range(1, 99))
+      ->needs(dds_flag);
+  cmd->add_option("--cpu", dds->realtime.cpu, "With --rt: the CPU to pin to, -1: none")
+      ->check(CLI::Range(-1, 1023))
+      ->needs(dds_flag);
   auto ft_dropout = std::make_shared<std::vector<double>>();
   cmd->add_option("--ft-dropout", *ft_dropout,
                   "With --dds: publish no F/T sample for START <= t < START + DURATION [s] "

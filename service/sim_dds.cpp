@@ -19,6 +19,7 @@
 #include "service/config.hpp"
 #include "service/dds/messages.hpp"
 #include "service/plant_link.hpp"
+#include "service/realtime.hpp"
 #include "service/dds/serve.hpp"
 #include "service/sim_bridge.hpp"
 #include "service/dds/types.hpp"
@@ -69,6 +70,8 @@ void RunSimDds(const SimDdsOptions& options) {
   }
 
   // --- DDS ---
+  // --rt before the participant exists: Cyclone's threads inherit the policy.
+  (void)ApplyRealtime(options.realtime, stderr, "wbe sim --dds");
   dds::PlantLink link(config, model, imu_frame, imu_is_base);
   core::VecX u_motor = core::VecX::Zero(static_cast<Eigen::Index>(nmotors));
 
@@ -77,7 +80,21 @@ void RunSimDds(const SimDdsOptions& options) {
                options.lockstep ? "lock-step" : "real time");
   auto wall_start = SteadyClock::now();  // from the first step (set again below)
   std::int64_t steps = 0;
+  // Real time: how late each step's sample went out against its slot (wall_start + t - dt),
+  // so that a user can tell the plant's pacing from the service's when samples come late.
+  std::int64_t late_steps = 0;  ///< published more than one period after their slot
+  double worst_late = 0.0;      ///< [s]
+  const auto pacing = [&] {
+    if (!options.lockstep) {
+      std::fprintf(stderr,
+                   "wbe sim --dds: pacing: %lld of %lld samples published more than one period "
+                   "(%.1f ms) late, the worst %.2f ms late\n",
+                   static_cast<long long>(late_steps), static_cast<long long>(steps),
+                   1e3 * scenario.time_step, 1e3 * worst_late);
+    }
+  };
   auto stopped = [&] {
+    pacing();
     std::fprintf(stderr, "%s\n",
                  StoppedSummary("wbe sim --dds", simulation, steps,
                                 std::chrono::duration<double>(SteadyClock::now() - wall_start)
@@ -123,6 +140,13 @@ void RunSimDds(const SimDdsOptions& options) {
     if (log) {
       WriteLogLine(*log, SimLogLine(simulation), !options.lockstep);
     }
+    if (!options.lockstep) {
+      const double late =
+          std::chrono::duration<double>(SteadyClock::now() - wall_start).count() -
+          (s.t - scenario.time_step);
+      worst_late = std::max(worst_late, late);
+      late_steps += late > scenario.time_step ? 1 : 0;
+    }
     link.Publish(s, !ft_dropped);
     if (options.lockstep) {
       bool answered = false;
@@ -152,6 +176,7 @@ void RunSimDds(const SimDdsOptions& options) {
     throw stopped();
   }
   const double wall = std::chrono::duration<double>(SteadyClock::now() - wall_start).count();
+  pacing();
   std::fprintf(stderr,
                "wbe sim --dds: %s: %lld steps (%.3f s simulated) in %.3f s wall; %llu bad "
                "setpoint messages dropped\n",

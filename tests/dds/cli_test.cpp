@@ -1,5 +1,5 @@
 /// The DDS commands' command lines, run as the built `wbe` (errors: exit 2, a message naming
-/// the file, line and key or the topic). Domain 50.
+/// the file, line and key or the topic). Domains 50..53.
 
 #include <gtest/gtest.h>
 
@@ -78,6 +78,30 @@ TEST(DdsCli, SimDdsFlagsNeedDdsAndLogStillRequiredWithout) {
   run = RunCommand(Wbe("sim --dds --scenario " + scenario + " --ft-dropout 0.1"));
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--ft-dropout"), std::string::npos) << run.err;
+}
+
+/// The plant's --rt: a refusal (a CPU that does not exist) is said once in one line and the run
+/// goes on to its end; the pacing line counts every sample. Priority 1, the lowest: the test
+/// cannot starve the machine. --rt needs --dds.
+TEST(DdsCli, SimDdsRtRefusalIsSaidOnceAndThePacingIsReported) {
+  const std::string scenario = ShellQuote(std::string(WBE_SOURCE_DIR) +
+                                          "/config/scenarios/static_pose.yaml");
+  auto run = RunCommand(Wbe("sim --dds --realtime --rt --rt-priority 1 --cpu 1023 --domain 53 "
+                            "--duration 0.3 --scenario " + scenario));
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  const std::string said = "wbe sim --dds: real time: ";
+  const std::size_t first = run.err.find(said);
+  ASSERT_NE(first, std::string::npos) << run.err;
+  EXPECT_EQ(run.err.find(said, first + said.size()), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("affinity to CPU 1023 refused"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("running on without what was refused"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("wbe sim --dds: pacing: "), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find(" of 300 samples published more than one period (1.0 ms) late"),
+            std::string::npos)
+      << run.err;
+  run = RunCommand(Wbe("sim --rt --scenario " + scenario + " --log /dev/null"));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--rt requires --dds"), std::string::npos) << run.err;
 }
 
 }  // namespace
