@@ -18,10 +18,10 @@ run must lose no sample; each phase's latency must be within 10 % of the baselin
 floor of 10 us: the resolution of a loaded 2-core machine).
 A phase that lost samples may be rerun (--retries N): a stall of the shared VM (seen here up to
 130 ms) overflows the inputs' 16-sample history in any phase, baseline included, while a fault
-of the service repeats. With --latency the 10 % latency criterion is asserted too. ctest does not (house rule: no timed
-tests; this machine is shared): it runs at 100 Hz and asserts only that no sample is lost and
-that the taking subscribers receive; bench/run_subscriber_faults.sh runs it at 1 kHz with
---latency for the figures in docs/faults.md.
+of the service repeats. With --latency the 10 % latency criterion is asserted too. ctest does
+not (house rule: no timed tests; this machine is shared): it runs at 100 Hz and asserts only
+that no sample is lost and that the taking subscribers receive. The figures in docs/faults.md
+come from a run by hand at 1 kHz with --latency (the command is there).
 Usage: subscriber_faults_test.py BENCH WBE SUBSCRIBER DOMAIN [--rounds N] [--seconds S]
        [--rate HZ] [--latency] [--phases baseline,never,...]
 """
