@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "urdf_loader.hpp"
 #include "wbe/core/mesh.hpp"
 
 namespace wbe::core {
@@ -33,6 +34,11 @@ std::vector<UrdfCollision> ReadUrdfCollisions(const std::filesystem::path& urdf)
   std::ostringstream text;
   text << in.rdbuf();
   urdf::ModelInterfaceSharedPtr model;
+  try {
+    detail::CheckXmlText(text.str(), urdf.string());  // what urdfdom's TinyXML must not see
+  } catch (const ModelError& e) {
+    throw MeshError(e.what());
+  }
   try {
     model = urdf::parseURDF(text.str());
   } catch (const std::exception& e) {

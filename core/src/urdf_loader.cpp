@@ -1,6 +1,7 @@
 #include "urdf_loader.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <sstream>
 
@@ -111,7 +112,62 @@ std::string Where(const std::string& source, int line) {
   return line > 0 ? source + ":" + std::to_string(line) + ": " : source + ": ";
 }
 
+void CheckXmlText(const std::string& xml, const std::string& source) {
+  int line = 1;
+  std::size_t line_start = 0;
+  const auto fail = [&](std::size_t at, const std::string& what) {
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned>(
+                                                   static_cast<unsigned char>(xml[at])));
+    Fail(source, line,
+         what + " (byte " + byte + ", column " + std::to_string(at - line_start + 1) + ")");
+  };
+  const std::size_t n = xml.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned b = static_cast<unsigned char>(xml[i]);
+    if (b == 0) {
+      fail(i, "a NUL byte: a URDF is text");
+    }
+    if (b < 0x80) {
+      if (b == '\n') {
+        ++line;
+        line_start = i + 1;
+      }
+      ++i;
+      continue;
+    }
+    // The sequence's length and the range of its second byte (RFC 3629, table 3-7 of Unicode).
+    std::size_t length = 0;
+    unsigned low = 0x80, high = 0xBF;
+    if (b >= 0xC2 && b <= 0xDF) {
+      length = 2;
+    } else if (b >= 0xE0 && b <= 0xEF) {
+      length = 3;
+      low = b == 0xE0 ? 0xA0u : 0x80u;   // no overlong form
+      high = b == 0xED ? 0x9Fu : 0xBFu;  // no surrogate
+    } else if (b >= 0xF0 && b <= 0xF4) {
+      length = 4;
+      low = b == 0xF0 ? 0x90u : 0x80u;
+      high = b == 0xF4 ? 0x8Fu : 0xBFu;  // nothing above U+10FFFF
+    } else {
+      fail(i, "not UTF-8 text: a byte that cannot start a character");
+    }
+    if (i + length > n) {
+      fail(i, "not UTF-8 text: a character cut short by the end of the text");
+    }
+    for (std::size_t k = 1; k < length; ++k) {
+      const unsigned c = static_cast<unsigned char>(xml[i + k]);
+      const unsigned lo = k == 1 ? low : 0x80u, hi = k == 1 ? high : 0xBFu;
+      if (c < lo || c > hi) {
+        fail(i, "not UTF-8 text: a malformed character");
+      }
+    }
+    i += length;
+  }
+}
+
 UrdfXmlIndex IndexUrdfXml(const std::string& xml, const std::string& source) {
+  CheckXmlText(xml, source);
   TiXmlDocument doc;
   doc.Parse(xml.c_str(), nullptr, TIXML_ENCODING_UTF8);
   if (doc.Error()) {

@@ -27,7 +27,15 @@ struct UrdfXmlIndex {
   std::vector<FtSensorXml> ft_sensors;  // in document order
 };
 
-/// Parses `xml` with TinyXML and checks structure: the <robot> root, names present and unique,
+/// What TinyXML 2.6 (Debian's, which urdfdom parses with too) does not check and must not be
+/// given: it steps over a UTF-8 sequence by its lead byte's length, so a sequence cut short at
+/// the end of the text makes it read past the terminating NUL (found by the `urdf` fuzz target,
+/// docs/fuzzing.md), and it stops at the first NUL byte, silently dropping the rest. Throws
+/// ModelError "source:line: ... (column c)" for a byte that is not well-formed UTF-8 (RFC 3629:
+/// no overlong forms, no surrogates, nothing above U+10FFFF) and for a NUL byte.
+void CheckXmlText(const std::string& xml, const std::string& source);
+
+/// Parses `xml` with TinyXML (after CheckXmlText) and checks structure: the <robot> root, names present and unique,
 /// joints referencing existing links, a single tree (one root, no link with two parents, no
 /// loop), and the <sensor type="force_torque"> elements. Throws ModelError "source:line: ...".
 UrdfXmlIndex IndexUrdfXml(const std::string& xml, const std::string& source);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -161,6 +162,49 @@ TEST(BrokenUrdf, EmptyText) {
   const std::string msg =
       test::ModelErrorMessage([] { (void)Model::FromUrdfString("", {}, "empty.urdf"); });
   EXPECT_CONTAINS(msg, "empty.urdf");
+}
+
+/// Text that TinyXML must not be given (core/src/urdf_loader.hpp, CheckXmlText): the `urdf`
+/// fuzz target's input, 15 bytes whose last is a UTF-8 lead byte with nothing after it, made
+/// TinyXML read past the end of the string (AddressSanitizer: stack-buffer-overflow in
+/// TiXmlBase::GetEntity). Each is a ModelError naming the source, line and column; well-formed
+/// UTF-8 in a comment still loads.
+TEST(BrokenUrdf, TextThatIsNotUtf8OrHoldsANulIsRefusedWithLineAndColumn) {
+  const std::string found("<l\xda" "ine>\n\xe0\xdd<\x94\x93 \xd0", 15);
+  std::string msg =
+      test::ModelErrorMessage([&] { (void)Model::FromUrdfString(found, {}, "fuzz.urdf"); });
+  EXPECT_CONTAINS(msg, "fuzz.urdf:1: not UTF-8 text: a malformed character (byte 0xDA, column 3)");
+
+  std::ifstream in(test::FixturePath("sensor_arm.urdf"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string good = text.str();
+  ASSERT_FALSE(good.empty());
+  // Cut short at the very end (what TinyXML overran), malformed in the middle, a NUL.
+  const auto lines = static_cast<int>(std::count(good.begin(), good.end(), '\n'));
+  msg = test::ModelErrorMessage(
+      [&] { (void)Model::FromUrdfString(good + "\xe2\x82", {}, "cut.urdf"); });
+  EXPECT_CONTAINS(msg, "cut.urdf:" + std::to_string(lines + 1) +
+                           ": not UTF-8 text: a character cut short by the end of the text "
+                           "(byte 0xE2, column 1)");
+  const std::size_t second_line = good.find('\n') + 1;
+  std::string bad = good;
+  bad.insert(second_line, "<!-- \xed\xa0\x80 -->");  // a surrogate, U+D800
+  msg = test::ModelErrorMessage([&] { (void)Model::FromUrdfString(bad, {}, "mid.urdf"); });
+  EXPECT_CONTAINS(msg, "mid.urdf:2: not UTF-8 text: a malformed character (byte 0xED, column 6)");
+  bad = good;
+  bad.insert(second_line, std::string("<!-- \0 -->", 10));
+  msg = test::ModelErrorMessage([&] { (void)Model::FromUrdfString(bad, {}, "nul.urdf"); });
+  EXPECT_CONTAINS(msg, "nul.urdf:2: a NUL byte: a URDF is text (byte 0x00, column 6)");
+  bad = good;
+  bad.insert(second_line, "<!-- \xc0\xaf overlong -->");
+  msg = test::ModelErrorMessage([&] { (void)Model::FromUrdfString(bad, {}, "overlong.urdf"); });
+  EXPECT_CONTAINS(msg, "overlong.urdf:2: not UTF-8 text: a byte that cannot start a character");
+
+  // Two-, three- and four-byte characters are text like any other.
+  bad = good;
+  bad.insert(second_line, "<!-- caf\xc3\xa9, \xe2\x86\x92, \xf0\x9f\xa4\x96 -->\n");
+  EXPECT_EQ(Model::FromUrdfString(bad, {}, "utf8.urdf").nq(), 1);
 }
 
 }  // namespace
