@@ -60,6 +60,20 @@ std::vector<RecordTopic> WbeTopics(const Config& config, const core::Model& mode
           Topic<msg::WrenchStamped>(t.Contact(contact.frame), "geometry_msgs/msg/WrenchStamped"));
     }
   }
+  // estimator.localisation: per localised sub-model the located wrench and point, as
+  // ServeOutputs names them (docs/localisation.md).
+  const Config::Estimator::Localisation& loc = config.estimator.localisation;
+  if (loc.enabled) {
+    for (const core::SubModel& s : model.submodels()) {
+      if (std::find(loc.sub_models.begin(), loc.sub_models.end(), s.name) !=
+          loc.sub_models.end()) {
+        const std::string located = t.prefix + "located/" + s.name;
+        topics.push_back(Topic<msg::WrenchStamped>(located, "geometry_msgs/msg/WrenchStamped"));
+        topics.push_back(Topic<msg::PointStamped>(located + "/point",
+                                                  "geometry_msgs/msg/PointStamped"));
+      }
+    }
+  }
   topics.push_back(Topic<msg::WrenchStamped>(t.ft_offsets, "geometry_msgs/msg/WrenchStamped"));
   topics.push_back(Topic<msg::Header>(t.setpoints_done, "std_msgs/msg/Header"));
   topics.push_back(Topic<msg::EstimatorStatus>(t.status, "wbe/msg/EstimatorStatus"));

@@ -17,6 +17,8 @@ constexpr std::string_view kQuaternion =
     "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n";
 constexpr std::string_view kWrench = "Vector3 force\nVector3 torque\n";
 constexpr std::string_view kWrenchStamped = "std_msgs/Header header\nWrench wrench\n";
+constexpr std::string_view kPoint = "float64 x\nfloat64 y\nfloat64 z\n";
+constexpr std::string_view kPointStamped = "std_msgs/Header header\nPoint point\n";
 constexpr std::string_view kJointState =
     "std_msgs/Header header\n\nstring[] name\nfloat64[] position\nfloat64[] velocity\n"
     "float64[] effort\n";
@@ -89,6 +91,10 @@ const std::map<std::string, std::string, std::less<>>& Definitions() {
            Dependency("builtin_interfaces/msg/Time", kTime) +
            Dependency("geometry_msgs/msg/Wrench", kWrench) +
            Dependency("geometry_msgs/msg/Vector3", kVector3)},
+      {"geometry_msgs/msg/PointStamped",
+       std::string(kPointStamped) + Dependency("std_msgs/msg/Header", kHeader) +
+           Dependency("builtin_interfaces/msg/Time", kTime) +
+           Dependency("geometry_msgs/msg/Point", kPoint)},
       {"geometry_msgs/msg/AccelStamped",
        std::string(kAccelStamped) + Dependency("std_msgs/msg/Header", kHeader) +
            Dependency("builtin_interfaces/msg/Time", kTime) +

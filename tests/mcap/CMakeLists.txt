@@ -4,6 +4,7 @@ add_executable(mcap_test
   ros2_messages_test.cpp)
 target_link_libraries(mcap_test PRIVATE wbe::service wbe::warnings GTest::gtest_main)
 target_include_directories(mcap_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mcap_test PRIVATE WBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mcap_test TEST_PREFIX "mcap." DISCOVERY_TIMEOUT 60)
 
 # The built program with independent MCAP tools (.deps/python-mcap, scripts/setup.sh): a bag

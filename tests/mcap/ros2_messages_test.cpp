@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "service/config.hpp"
+#include "service/mcap/recorder.hpp"
 #include "service/mcap/ros2_messages.hpp"
 
 namespace wbe::service::mcap {
@@ -100,12 +102,51 @@ TEST(Ros2Schemas, DefinitionsCarryTheirDependenciesInRosbag2Form) {
   EXPECT_NE(std::string(Ros2MessageDefinition("geometry_msgs/msg/WrenchStamped"))
                 .find("MSG: geometry_msgs/msg/Wrench\nVector3 force"),
             std::string::npos);
+  EXPECT_EQ(std::string(Ros2MessageDefinition("geometry_msgs/msg/PointStamped")),
+            "std_msgs/Header header\nPoint point\n" + std::string(80, '=') +
+                "\nMSG: std_msgs/msg/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n" +
+                std::string(80, '=') + "\nMSG: builtin_interfaces/msg/Time\nint32 sec\n"
+                "uint32 nanosec\n" + std::string(80, '=') +
+                "\nMSG: geometry_msgs/msg/Point\nfloat64 x\nfloat64 y\nfloat64 z\n");
   EXPECT_TRUE(Ros2MessageDefinition("pkg/msg/Unknown").empty());
   EXPECT_EQ(RosTopicOf("rt/wbe/left_arm/external_torques"), "/wbe/left_arm/external_torques");
   EXPECT_EQ(RosTopicOf("/already"), "/already");
   const std::string qos = OfferedQosProfiles(true, 1);
   EXPECT_NE(qos.find("reliability: 1"), std::string::npos);
   EXPECT_NE(qos.find("depth: 1"), std::string::npos);
+}
+
+/// With estimator.localisation on, the recorder takes the located wrench and point of each
+/// localised sub-model, as `wbe serve` names and types them (docs/localisation.md); off, none.
+TEST(Ros2Schemas, TheRecorderTakesTheLocatedTopicsOfEachLocalisedSubModel) {
+  Config config = LoadConfigFromString(EmbeddedDefaultConfigText(), "<embedded>",
+                                       std::string(WBE_SOURCE_DIR) + "/config");
+  const core::Model model =
+      core::Model::FromUrdfFile(ResolveModelPath(config), MakeModelOptions(config));
+  const auto located = [](const std::vector<RecordTopic>& topics) {
+    std::vector<std::string> found;
+    for (const RecordTopic& t : topics) {
+      if (t.dds_name.find("/located/") != std::string::npos) {
+        found.push_back(t.dds_name + " " + t.ros_type);
+        EXPECT_FALSE(Ros2MessageDefinition(t.ros_type).empty()) << t.ros_type;
+      }
+    }
+    return found;
+  };
+  EXPECT_TRUE(located(WbeTopics(config, model)).empty());
+  config.estimator.localisation.enabled = true;
+  config.estimator.localisation.sub_models = {"r_upper_arm", "l_upper_arm"};
+  const std::string p = config.dds.topic_prefix + "located/";
+  // In the model's sub-model order, whatever the configured order.
+  std::vector<std::string> expected;
+  for (const core::SubModel& s : model.submodels()) {
+    if (s.name == "l_upper_arm" || s.name == "r_upper_arm") {
+      expected.push_back(p + s.name + " geometry_msgs/msg/WrenchStamped");
+      expected.push_back(p + s.name + "/point geometry_msgs/msg/PointStamped");
+    }
+  }
+  ASSERT_EQ(expected.size(), 4u);
+  EXPECT_EQ(located(WbeTopics(config, model)), expected);
 }
 
 }  // namespace
