@@ -240,6 +240,16 @@ struct Service::Impl {
   /// passing work on, a stop) or half a period, then takes its turn: whatever the receive thread
   /// left, commands, staleness, the status and diagnostics.
   void RunWithListener(const std::atomic<bool>& stop, std::chrono::nanoseconds timeout) {
+    // Removed however this returns (a throw included): dds_set_listener(nullptr) waits for a
+    // callback under way, so nothing runs on the receive thread after it.
+    struct Installed {
+      dds_entity_t reader;
+      dds_listener_t* listener;
+      ~Installed() {
+        (void)dds_set_listener(reader, nullptr);
+        dds_delete_listener(listener);
+      }
+    };
     dds_listener_t* listener = dds_create_listener(this);
     if (listener == nullptr) {
       throw DdsError("cannot create a DDS listener for " + inputs.joint_topic());
@@ -251,20 +261,23 @@ struct Service::Impl {
       throw DdsError("cannot set a DDS listener on '" + inputs.joint_topic() +
                      "': " + std::string(Retcode(rc)));
     }
+    const Installed installed{inputs.joint_reader_handle(), listener};
     std::chrono::nanoseconds wait = timeout;
     while (!stop.load(std::memory_order_relaxed) && !failed.load(std::memory_order_acquire)) {
       (void)idle_waitset.Wait(static_cast<dds_duration_t>(wait.count()));
       while (busy.exchange(true, std::memory_order_acquire)) {
         std::this_thread::yield();  // the receive thread is in a cycle: tens of microseconds
       }
+      // Released however the turn ends: a throw here leaves the receive thread its turns
+      // until the listener is removed.
+      struct Turn {
+        std::atomic<bool>& taken;
+        ~Turn() { taken.store(false, std::memory_order_release); }
+      } const turn{busy};
       Spin(std::chrono::nanoseconds(0));
       const SteadyTime now = log.now();
       wait = std::chrono::duration_cast<std::chrono::nanoseconds>(NextWake(now, timeout) - now);
-      busy.store(false, std::memory_order_release);
     }
-    // Returns once a callback under way has finished: nothing runs on the receive thread after.
-    (void)dds_set_listener(inputs.joint_reader_handle(), nullptr);
-    dds_delete_listener(listener);
     if (failed.load(std::memory_order_acquire)) {
       std::rethrow_exception(failure);
     }
