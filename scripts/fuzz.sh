@@ -16,7 +16,9 @@ if [[ ${#targets[@]} -eq 0 ]]; then
   targets=(urdf motors config actuators scenario replay_line dds_messages command)
 fi
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz
+# Niced like the runs: a rebuild must not take the CPU from what runs beside (a soak, a
+# benchmark).
+nice -n 19 cmake --build --preset fuzz
 dir=build/fuzz/tests/fuzz
 mkdir -p build/fuzz/logs
 for t in "${targets[@]}"; do

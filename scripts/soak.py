@@ -35,7 +35,10 @@ def main():
     nice = ["nice", "-n", "5"]
     serve = subprocess.Popen(nice + [wbe, "serve", "--domain", domain], stderr=serve_log)
     time.sleep(1.0)
-    sim = subprocess.Popen(nice + [wbe, "sim", "--dds", "--realtime", "--domain", domain,
+    # --rt: the plant paced at SCHED_FIFO where allowed (said once in its log when not), as a
+    # robot's bridge runs: at normal priority its stalls on a busy machine come back as bursts
+    # that overflow the inputs' history, which measures the plant, not the service.
+    sim = subprocess.Popen(nice + [wbe, "sim", "--dds", "--realtime", "--rt", "--domain", domain,
                                    "--scenario", scenario, "--duration", str(seconds)],
                            stdout=subprocess.DEVNULL, stderr=sim_log)
     # Every status of the service (10 Hz), to count the samples lost once it has started: the
@@ -92,6 +95,9 @@ def main():
     serve_text, sim_text = serve_log.read(), sim_log.read()
     steps = re.search(r"(\d+) steps \(", sim_text)
     steps = int(steps.group(1)) if steps else -1
+    pacing = re.search(r"pacing: (\d+) of \d+ samples published more than one period "
+                       r"\([0-9.]+ ms\) late, the worst ([0-9.]+) ms late", sim_text)
+    realtime = re.search(r"real time: (.*)", sim_text)
     after_warmup = [kb for t, kb in samples if t >= warmup]
     base = after_warmup[0] if after_warmup else -1
     dropped = sum(v for k, v in status.items() if k.startswith("dropped_"))
@@ -112,6 +118,9 @@ def main():
         "rss_kb_max": max((kb for _, kb in samples), default=-1),
         "serve_exit": serve.returncode,
         "sim_exit": sim.returncode,
+        "plant_realtime": realtime.group(1) if realtime else None,
+        "plant_late_samples": int(pacing.group(1)) if pacing else None,
+        "plant_worst_late_ms": float(pacing.group(2)) if pacing else None,
         "load_average": open("/proc/loadavg").read().split()[:3],
     }
     failures = []

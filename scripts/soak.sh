@@ -2,6 +2,7 @@
 # Usage: scripts/soak.sh [--seconds S] [--domain N] [--wbe PATH] [--out DIR] [--report-loss]
 # The soak of issue 15 (docs/faults.md): `wbe serve` and `wbe sim --dds --realtime` (the demo
 # scenario, config/scenarios/demo.yaml) for S seconds of real time (default 1800), both niced,
+# the plant with --rt (SCHED_FIFO where allowed; its pacing line goes into the summary),
 # on a loopback domain (default 216). Every 5 s it records wbe serve's resident memory
 # (DIR/rss.csv). At the end it reads the service's status with `wbe echo status`, stops wbe
 # serve with SIGINT and checks:
