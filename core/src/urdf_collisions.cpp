@@ -35,7 +35,7 @@ std::vector<UrdfCollision> ReadUrdfCollisions(const std::filesystem::path& urdf)
   text << in.rdbuf();
   urdf::ModelInterfaceSharedPtr model;
   try {
-    detail::CheckXmlText(text.str(), urdf.string());  // what urdfdom's TinyXML must not see
+    detail::CheckUrdfText(text.str(), urdf.string());  // what urdfdom must not be given
   } catch (const ModelError& e) {
     throw MeshError(e.what());
   }

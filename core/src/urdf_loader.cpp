@@ -166,15 +166,49 @@ void CheckXmlText(const std::string& xml, const std::string& source) {
   }
 }
 
-UrdfXmlIndex IndexUrdfXml(const std::string& xml, const std::string& source) {
-  CheckXmlText(xml, source);
-  TiXmlDocument doc;
-  doc.Parse(xml.c_str(), nullptr, TIXML_ENCODING_UTF8);
-  if (doc.Error()) {
-    Fail(source, doc.ErrorRow(),
-         std::string("XML does not parse: ") + doc.ErrorDesc() +
-             " (column " + std::to_string(doc.ErrorCol()) + ")");
+namespace {
+
+/// urdfdom logs some of its parse errors with the offending attribute value inside the printf
+/// format (`CONSOLE_BRIDGE_logError(e.what())`), so a '%' there is a format directive: "%n"
+/// wrote through a null pointer (found by the `urdf` fuzz target, docs/fuzzing.md bug 5). No
+/// number, name, type or link reference of a URDF holds '%'; a mesh's filename (a URI, which
+/// may be percent-encoded) may, and urdfdom never formats it.
+void CheckAttributes(const TiXmlElement* element, const std::string& source) {
+  for (; element != nullptr; element = element->NextSiblingElement()) {
+    for (const TiXmlAttribute* a = element->FirstAttribute(); a != nullptr; a = a->Next()) {
+      const std::string value = a->Value();
+      if (value.find('%') != std::string::npos && std::string(a->Name()) != "filename") {
+        Fail(source, element->Row(),
+             std::string("<") + element->Value() + "> " + a->Name() + "=\"" + value +
+                 "\": a '%' has no place in a URDF value (urdfdom would take it for a printf "
+                 "directive)");
+      }
+    }
+    CheckAttributes(element->FirstChildElement(), source);
   }
+}
+
+void ParseChecked(const std::string& xml, const std::string& source, TiXmlDocument* doc) {
+  CheckXmlText(xml, source);
+  doc->Parse(xml.c_str(), nullptr, TIXML_ENCODING_UTF8);
+  if (doc->Error()) {
+    Fail(source, doc->ErrorRow(),
+         std::string("XML does not parse: ") + doc->ErrorDesc() +
+             " (column " + std::to_string(doc->ErrorCol()) + ")");
+  }
+  CheckAttributes(doc->RootElement(), source);
+}
+
+}  // namespace
+
+void CheckUrdfText(const std::string& xml, const std::string& source) {
+  TiXmlDocument doc;
+  ParseChecked(xml, source, &doc);
+}
+
+UrdfXmlIndex IndexUrdfXml(const std::string& xml, const std::string& source) {
+  TiXmlDocument doc;
+  ParseChecked(xml, source, &doc);
   const TiXmlElement* robot = doc.RootElement();
   if (robot == nullptr || std::string(robot->Value()) != "robot") {
     Fail(source, robot != nullptr ? robot->Row() : 0, "the root element must be <robot>");

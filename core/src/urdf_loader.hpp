@@ -35,7 +35,12 @@ struct UrdfXmlIndex {
 /// no overlong forms, no surrogates, nothing above U+10FFFF) and for a NUL byte.
 void CheckXmlText(const std::string& xml, const std::string& source);
 
-/// Parses `xml` with TinyXML (after CheckXmlText) and checks structure: the <robot> root, names present and unique,
+/// CheckXmlText, then what urdfdom must not be given once the XML parses: an attribute value
+/// with a '%' (other than a mesh's filename), which urdfdom passes to printf as part of the
+/// format of some of its error messages. Throws ModelError "source:line: ...".
+void CheckUrdfText(const std::string& xml, const std::string& source);
+
+/// Parses `xml` with TinyXML (after CheckUrdfText's checks) and checks structure: the <robot> root, names present and unique,
 /// joints referencing existing links, a single tree (one root, no link with two parents, no
 /// loop), and the <sensor type="force_torque"> elements. Throws ModelError "source:line: ...".
 UrdfXmlIndex IndexUrdfXml(const std::string& xml, const std::string& source);

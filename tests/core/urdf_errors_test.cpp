@@ -164,6 +164,28 @@ TEST(BrokenUrdf, EmptyText) {
   EXPECT_CONTAINS(msg, "empty.urdf");
 }
 
+/// urdfdom formats some parse errors with the attribute value inside the printf format, so a
+/// '%' in an origin's xyz ("%0n05", found by the `urdf` fuzz target) wrote through a null
+/// pointer. Refused first, naming the element, attribute, value and line; a percent-encoded
+/// mesh filename is not a problem.
+TEST(BrokenUrdf, APercentInAnAttributeIsRefusedBeforeUrdfdomFormatsIt) {
+  std::ifstream in(test::FixturePath("sensor_arm.urdf"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string good = text.str();
+  const std::size_t xyz = good.find("xyz=\"");
+  ASSERT_NE(xyz, std::string::npos);
+  std::string bad = good;
+  bad.insert(xyz + 5, "%0n");
+  const int line = 1 + static_cast<int>(std::count(good.begin(), good.begin() +
+                                                   static_cast<std::ptrdiff_t>(xyz), '\n'));
+  const std::string msg =
+      test::ModelErrorMessage([&] { (void)Model::FromUrdfString(bad, {}, "percent.urdf"); });
+  EXPECT_CONTAINS(msg, "percent.urdf:" + std::to_string(line) + ": <");
+  EXPECT_CONTAINS(msg, "> xyz=\"%0n");
+  EXPECT_CONTAINS(msg, "a '%' has no place in a URDF value");
+}
+
 /// Text that TinyXML must not be given (core/src/urdf_loader.hpp, CheckXmlText): the `urdf`
 /// fuzz target's input, 15 bytes whose last is a UTF-8 lead byte with nothing after it, made
 /// TinyXML read past the end of the string (AddressSanitizer: stack-buffer-overflow in
