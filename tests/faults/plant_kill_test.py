@@ -118,7 +118,10 @@ def main():
     if zero_after > DEADLINE + SLACK:
         fail(f"setpoints zero {1e3 * zero_after:.1f} ms after the last joint state; deadline "
              f"{1e3 * DEADLINE:.0f} ms + {1e3 * SLACK:.0f} ms slack", serve, log=serve_log)
-    s = wait("a status after the kill", lambda: (s := latest(status)) and s.inputs_stale and s)
+    # The status is 10 Hz: one published between the stale limit and the zero (about 10 ms) can
+    # still be the latest here and say hold or ramp, so wait for the first that says zero.
+    s = wait("a status after the kill saying setpoints zero",
+             lambda: (s := latest(status)) and s.inputs_stale and s.setpoints == "zero" and s)
     joint_health = [i.health for i in s.inputs if i.name == "joint_states"]
     if s.setpoints != "zero" or s.ramps < 1 or joint_health != ["stale"] or s.estimates_valid:
         fail(f"status after the kill: setpoints={s.setpoints} ramps={s.ramps} "
