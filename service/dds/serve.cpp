@@ -202,11 +202,7 @@ struct Service::Impl {
     }
     try {
       if (joint_received && !counters.inputs_stale) {
-        inputs.DrainSensors(false, &cycle.inputs(), &counters, &log);
-        while (inputs.TakeJointState()) {
-          ProcessJointState(log.now());
-          ++counters.receive_thread_cycles;
-        }
+        counters.receive_thread_cycles += TakeInputs();
       } else {
         idle_waitset.Trigger();
       }
@@ -315,6 +311,18 @@ struct Service::Impl {
                control.limb(static_cast<std::size_t>(fault.limb)).name.c_str(),
                static_cast<int>(why.size()), why.data());
     }
+  }
+
+  /// Cycle: the F/T and IMU samples waiting, then every joint state waiting, each a cycle (both
+  /// threads of dds.cycle listener, and Spin). Returns the joint states taken.
+  std::uint64_t TakeInputs() {
+    inputs.DrainSensors(counters.inputs_stale, &cycle.inputs(), &counters, &log);
+    std::uint64_t taken = 0;
+    while (inputs.TakeJointState()) {
+      ProcessJointState(log.now());
+      ++taken;
+    }
+    return taken;
   }
 
   /// Cycle: one joint-state sample: parse, estimate, publish.
@@ -497,10 +505,7 @@ struct Service::Impl {
 
   void Spin(std::chrono::nanoseconds timeout) {
     (void)waitset.Wait(static_cast<dds_duration_t>(timeout.count()));
-    inputs.DrainSensors(counters.inputs_stale, &cycle.inputs(), &counters, &log);
-    while (inputs.TakeJointState()) {
-      ProcessJointState(log.now());
-    }
+    (void)TakeInputs();
     commands.Poll(&log);
     const SteadyTime now = log.now();
     GuardSetpoints(now, false);
