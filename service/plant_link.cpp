@@ -81,13 +81,14 @@ PlantLink::PlantLink(const Config& config, const core::Model& model,
 
 PlantLink::~PlantLink() = default;
 
-void PlantLink::WaitForService(double timeout) {
-  // Our view: every writer has a reader, every reader a writer.
+void PlantLink::WaitForService(double timeout, int min_readers) {
+  // Our view: every writer has its readers, every reader a writer.
+  const int wanted = std::max(min_readers, 1);
   auto ours = [&] {
-    bool ok = joint_writer_.matched() > 0 && imu_writer_.matched() > 0 &&
+    bool ok = joint_writer_.matched() >= wanted && imu_writer_.matched() >= wanted &&
               done_reader_.matched() > 0;
     for (std::size_t i = 0; i < ft_writers_.size(); ++i) {
-      ok = ok && (!ft_fed_[i] || ft_writers_[i].matched() > 0);
+      ok = ok && (!ft_fed_[i] || ft_writers_[i].matched() >= wanted);
     }
     for (const auto& r : setpoint_readers_) {
       ok = ok && r.matched() > 0;
@@ -96,6 +97,13 @@ void PlantLink::WaitForService(double timeout) {
   };
   const auto start = SteadyClock::now();
   if (!PollUntil(ours, timeout)) {
+    if (wanted > 1 && joint_writer_.matched() > 0) {
+      throw std::runtime_error(
+          std::to_string(joint_writer_.matched()) + " of the " + std::to_string(wanted) +
+          " readers asked for (--min-readers) matched " + topics_.joint_states + " on domain " +
+          std::to_string(participant_.domain_id()) + " within " + std::to_string(timeout) +
+          " s");
+    }
     throw std::runtime_error("no wbe serve on domain " + std::to_string(participant_.domain_id()) +
                              " within " + std::to_string(timeout) + " s (topics " +
                              topics_.joint_states + ", " + topics_.setpoints_done + ")");

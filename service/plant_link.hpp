@@ -62,8 +62,10 @@ class PlantLink {
   /// have not yet matched us, and a lock-step run would not repeat. The service must also be
   /// idle (inputs_stale: no joint state for dds.stale_periods), so that this run's time, which
   /// starts again at 0, is taken as a restart. Throws naming the topics still unmatched (or
-  /// the busy service) after `timeout` [s].
-  void WaitForService(double timeout);
+  /// the busy service) after `timeout` [s]. `min_readers`: how many readers each of our input
+  /// writers (joint state, IMU, fed F/T) must have matched first: the service, plus any
+  /// recorder or viewer that must see step 0 (its readers must already exist).
+  void WaitForService(double timeout, int min_readers = 1);
 
   /// Cycle: publishes the IMU, then every F/T sensor (unless `publish_ft` is false: a dropout),
   /// and last the joint state, all stamped s.t.

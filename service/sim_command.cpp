@@ -317,13 +317,18 @@ void AddSimCommand(CLI::App& app) {
   CLI::Option* dds_flag = cmd->add_flag("--dds", *use_dds,
                                         "Publish the sensors on DDS and apply the setpoints of "
                                         "wbe serve instead of logging (docs/dds.md)");
-  cmd->add_flag("--lockstep", dds->lockstep,
+  CLI::Option* lockstep_flag = cmd->add_flag("--lockstep", dds->lockstep,
                 "With --dds: wait for the setpoints answering step k before step k+1")
       ->needs(dds_flag);
   cmd->add_option("--lockstep-timeout", dds->lockstep_timeout,
                   "With --lockstep: seconds to wait for wbe serve (discovery, each step)")
       ->check(CLI::Range(0.1, 600.0))
       ->needs(dds_flag);
+  cmd->add_option("--min-readers", dds->min_readers,
+                  "With --lockstep: start when each input topic has this many matched readers "
+                  "(the service plus recorders or viewers that must see step 0)")
+      ->check(CLI::Range(1, 64))
+      ->needs(lockstep_flag);
   cmd->add_option("--config", dds->config, "With --dds: the wbe configuration (dds section)")
       ->needs(dds_flag);
   cmd->add_option("--domain", dds->domain, "With --dds: DDS domain id (overrides dds.domain_id)")

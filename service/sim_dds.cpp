@@ -105,7 +105,7 @@ void RunSimDds(const SimDdsOptions& options) {
   if (options.lockstep) {
     // Lock-step needs the service, with discovery complete both ways.
     try {
-      link.WaitForService(options.lockstep_timeout);
+      link.WaitForService(options.lockstep_timeout, options.min_readers);
     } catch (const std::runtime_error& e) {
       throw std::runtime_error(std::string("wbe sim --dds --lockstep: ") + e.what());
     } catch (const StopRequestedError&) {

@@ -67,6 +67,9 @@ TEST(DdsCli, SimDdsFlagsNeedDdsAndLogStillRequiredWithout) {
   run = RunCommand(Wbe("sim --ft-dropout 0.1,0.2 --scenario " + scenario + " --log /dev/null"));
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--ft-dropout requires --dds"), std::string::npos) << run.err;
+  run = RunCommand(Wbe("sim --dds --min-readers 2 --scenario " + scenario));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--min-readers requires --lockstep"), std::string::npos) << run.err;
   // With --dds, --log writes the truth into each line, so a separate --truth file is refused;
   // a dropout needs a start >= 0 and a positive duration.
   run = RunCommand(Wbe("sim --dds --scenario " + scenario + " --log /dev/null --truth /dev/null"));

@@ -101,8 +101,11 @@ def main():
     echo_diag = Proc([WBE, "echo", "diagnostics", "--domain", DOMAIN], stdout=True)
     time.sleep(3.0)  # discovery
     log = os.path.join(WORK, "sim.jsonl")
-    sim = subprocess.run([WBE, "sim", "--dds", "--lockstep", "--domain", DOMAIN, "--scenario",
-                          SCENARIO, "--duration", DURATION, "--log", log],
+    # --min-readers 2: step 0 waits until `wbe record`'s readers have matched the plant too
+    # (the service's are checked from its status); under load the recorder can match the IMU
+    # writer a few steps late and miss its first samples.
+    sim = subprocess.run([WBE, "sim", "--dds", "--lockstep", "--min-readers", "2", "--domain",
+                          DOMAIN, "--scenario", SCENARIO, "--duration", DURATION, "--log", log],
                          capture_output=True, text=True, timeout=300)
     check(sim.returncode == 0, f"wbe sim: {sim.stderr[-2000:]}")
     steps = len(open(log).read().splitlines())
