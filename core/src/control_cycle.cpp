@@ -173,6 +173,7 @@ ControlCycle::Fault ControlCycle::Sample(double now, bool valid, const Eigen::Re
                                          const Eigen::Ref<const VecX>& tau_ext,
                                          const Vec3& gravity_base) {
   guard_.Sample(now, valid);
+  zeroed_ = false;
   // An unusable estimate never makes setpoints, even within the jitter allowance: the kept ones.
   if (!valid || guard_.state() != SetpointState::kControl) {
     ApplyGuard();
@@ -191,7 +192,22 @@ bool ControlCycle::Tick(double now) {
     return false;
   }
   ApplyGuard();
+  zeroed_ = false;
   return true;
+}
+
+void ControlCycle::ZeroGuard() {
+  guard_.Zero();
+  ApplyGuard();
+  zeroed_ = false;
+}
+
+void ControlCycle::ZeroOutputs() {
+  for (std::size_t l = 0; l < limbs_.size(); ++l) {
+    u_joint_[l].setZero();
+    u_motor_[l].setZero();
+  }
+  zeroed_ = true;
 }
 
 void ControlCycle::ApplyGuard() {

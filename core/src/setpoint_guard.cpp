@@ -109,4 +109,18 @@ bool SetpointGuard::Tick(double now) {
   return scale_ != before;
 }
 
+void SetpointGuard::Zero() {
+  if (!started_) {
+    return;
+  }
+  if (state_ != SetpointState::kZero) {
+    if (state_ != SetpointState::kRamp) {
+      ++counts_.ramps;  // the deadline reached at once: a ramp of no length
+    }
+    state_ = SetpointState::kZero;
+  }
+  scale_ = 0.0;
+  fresh_run_ = 0;
+}
+
 }  // namespace wbe::core

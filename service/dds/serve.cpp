@@ -343,6 +343,11 @@ struct Service::Impl {
       cycle.Restart(t);
       log.Line(LogKey::kRestart, "joint-state time restarted (%.6f s after %.6f s): filters reset",
                t, joint_t);
+      if (config.controller.late_samples_stamp_clock) {
+        // A new run on the plant's clock: its guard starts from zero, as after a ramp
+        // (resume_samples fresh samples before control).
+        control.ZeroGuard();
+      }
     }
     // The F/T and IMU samples of this step may have arrived meanwhile.
     inputs.DrainSensors(counters.inputs_stale, &cycle.inputs(), &counters, &log);
@@ -443,7 +448,7 @@ struct Service::Impl {
       log.Line(LogKey::kStale,
                "no joint state for %.1f ms (over %.3g periods): estimates invalid, setpoints %s",
                1e3 * Seconds(now - last_joint_arrival), config.dds.stale_periods,
-               std::string(core::ToString(control.guard().state())).c_str());
+               std::string(core::ToString(control.output_state())).c_str());
     }
   }
 
@@ -453,24 +458,30 @@ struct Service::Impl {
     if (!joint_received) {
       return;
     }
-    // On the stamp clock nothing is late between samples; once the inputs are stale
-    // (dds.stale_periods of wall time) the guard runs past its deadline: zero.
-    double guard_now = Seconds(now.time_since_epoch());
+    // On the stamp clock nothing is late between samples. Once the inputs are stale
+    // (dds.stale_periods of wall time) zero goes out while the spell lasts, but the guard is
+    // left alone: the plant's time has not moved, and its next sample, one period on, is
+    // controlled at once (a lock-step plant under load is slow between most steps; a guard
+    // zeroed each time would need resume_samples after each and the limb would hardly be
+    // controlled). A late next sample in the plant's time is held and ramped as ever.
+    bool changed = false;
     if (config.controller.late_samples_stamp_clock) {
       if (!counters.inputs_stale) {
         return;
       }
-      guard_now = std::max(joint_t, control.guard().zero_time()) + 1.0;
+      changed = !control.outputs_zeroed();
+      control.ZeroOutputs();
+    } else {
+      changed = control.Tick(Seconds(now.time_since_epoch()));
     }
-    const bool changed = control.Tick(guard_now);
     if (changed || force) {
       outputs.PublishSetpoints(control, &log);
       outputs.PublishDone(joint_stamp);
-      if (control.guard().state() == core::SetpointState::kZero) {
+      if (control.output_state() == core::SetpointState::kZero) {
         ++counters.zero_setpoints_published;
       }
     }
-    if (changed && control.guard().state() == core::SetpointState::kZero) {
+    if (changed && control.output_state() == core::SetpointState::kZero) {
       log.Line(LogKey::kSetpoints, "no fresh joint state for %.1f ms: setpoints zero",
                1e3 * Seconds(now - last_joint_arrival));
     }
@@ -562,6 +573,8 @@ const std::string& Service::mode(std::size_t index) const {
   static const std::string kModes[] = {"off", "torque", "impedance"};
   return kModes[static_cast<int>(impl_->control.mode(index))];
 }
+
+const core::ControlCycle& Service::control() const { return impl_->control; }
 
 const std::string& Service::controller_unavailable(std::size_t index) const {
   return impl_->control.unavailable(index);

@@ -112,6 +112,8 @@ class Service {
   [[nodiscard]] const std::string& mode(std::size_t index) const;
   /// Why limb `index` has no controller (empty: it has one).
   [[nodiscard]] const std::string& controller_unavailable(std::size_t index) const;
+  /// The controllers and their setpoint guard (what the outputs are: output_state()).
+  [[nodiscard]] const core::ControlCycle& control() const;
 
   /// Online F/T offset tracking is on (estimator.offset_tracking.enabled).
   [[nodiscard]] bool offset_tracking() const;

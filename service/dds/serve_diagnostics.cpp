@@ -244,7 +244,7 @@ void ServeDiagnostics::Publish(const ServiceCounters& c, const Latest& latest,
     const std::uint64_t errors = c.estimator_errors - errors_before_;
     const std::uint64_t sensor_stale = c.sensor_stale_samples - sensor_stale_before_;
     const core::SetpointGuard& guard = control.guard();
-    const char* setpoints = core::ToString(guard.state()).data();
+    const char* setpoints = core::ToString(control.output_state()).data();
     const double hz = rate(c.estimates, estimates_before_);
     if (!latest.received) {
       Set(e, L::kStale, "waiting for joint states");
@@ -255,7 +255,7 @@ void ServeDiagnostics::Publish(const ServiceCounters& c, const Latest& latest,
           static_cast<unsigned long long>(errors));
     } else if (!c.estimates_valid) {
       Set(e, L::kError, "estimates invalid (a sensor or the IMU is not ok)");
-    } else if (sensor_stale > 0 || guard.state() != core::SetpointState::kControl) {
+    } else if (sensor_stale > 0 || control.output_state() != core::SetpointState::kControl) {
       Set(e, L::kWarn, "%llu samples with a stale or invalid sensor since the last report; "
           "setpoints %s", static_cast<unsigned long long>(sensor_stale), setpoints);
     } else {

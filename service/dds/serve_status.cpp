@@ -90,7 +90,7 @@ void ServeStatus::Publish(const ServiceCounters& c, const Latest& latest,
   status_.cycle_time_max = cycle_max_;
   const core::SetpointGuard& guard = control.guard();
   // Static storage (core's string literals), never written through: the C type wants char*.
-  status_.setpoints = const_cast<char*>(core::ToString(guard.state()).data());
+  status_.setpoints = const_cast<char*>(core::ToString(control.output_state()).data());
   status_.late_samples = guard.counts().late_samples;
   status_.holds = guard.counts().holds;
   status_.ramps = guard.counts().ramps;

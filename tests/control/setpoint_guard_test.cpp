@@ -152,6 +152,32 @@ TEST(SetpointGuard, ResumesAfterResumeSamplesFreshSamplesInARow) {
   EXPECT_EQ(g.counts().holds, 2u);
 }
 
+TEST(SetpointGuard, ZeroAtOnceNeedsResumeSamplesCountedFromThere) {
+  SetpointGuard g(Options());
+  g.Zero();  // before any fresh sample: nothing to guard
+  EXPECT_EQ(g.state(), SetpointState::kControl);
+  double t = FreshSamples(&g, 3);
+  // Mid-ramp with one fresh sample already counted: Zero starts the count again.
+  (void)g.Tick(t + 3.0 * kP + 0.005);
+  ASSERT_EQ(g.state(), SetpointState::kRamp);
+  g.Sample(t + 3.0 * kP + 0.006, true);
+  const std::uint64_t ramps = g.counts().ramps;
+  g.Zero();
+  EXPECT_EQ(g.state(), SetpointState::kZero);
+  EXPECT_EQ(g.scale(), 0.0);
+  EXPECT_EQ(g.counts().ramps, ramps) << "already ramping: not a new ramp";
+  t = 0.5;  // the caller's clock restarted earlier or later: only the run counts
+  g.Sample(t, true);
+  g.Sample(t + kP, true);
+  EXPECT_EQ(g.state(), SetpointState::kZero);
+  g.Sample(t + 2 * kP, true);
+  EXPECT_EQ(g.state(), SetpointState::kControl);
+  // From control: zero at once, counted as a ramp.
+  g.Zero();
+  EXPECT_EQ(g.state(), SetpointState::kZero);
+  EXPECT_EQ(g.counts().ramps, ramps + 1);
+}
+
 TEST(SetpointGuard, NoSampleYetMeansNothingToGuard) {
   SetpointGuard g(Options());
   EXPECT_FALSE(g.Tick(100.0));
@@ -271,6 +297,34 @@ TEST(ControlCycleGuard, ALimbSwitchedOffDuringAHoldIsZeroAtOnce) {
   EXPECT_EQ(c.joint_voltages(0).norm(), 0.0);
   (void)c.Tick(3.0 * kP + 0.001);
   EXPECT_EQ(c.joint_voltages(0).norm(), 0.0);
+}
+
+TEST(ControlCycleGuard, ZeroOutputsLeavesTheGuardAndTheNextSampleComputes) {
+  ControlCycle c = MakeCycle();
+  const Inputs in;
+  (void)c.Sample(0.0, true, in.q, in.tau_ext, in.g);
+  const VecX kept = c.joint_voltages(0);
+  ASSERT_GT(kept.norm(), 0.0);
+  c.ZeroOutputs();
+  EXPECT_TRUE(c.outputs_zeroed());
+  EXPECT_EQ(c.output_state(), SetpointState::kZero);
+  EXPECT_EQ(c.guard().state(), SetpointState::kControl);
+  EXPECT_EQ(c.joint_voltages(0).norm(), 0.0);
+  EXPECT_EQ(c.motor_voltages(0).norm(), 0.0);
+  EXPECT_FALSE(c.Tick(0.5 * kP)) << "nothing changed in the guard's time: still zero";
+  EXPECT_EQ(c.joint_voltages(0).norm(), 0.0);
+  (void)c.Sample(kP, true, in.q, in.tau_ext, in.g);
+  EXPECT_FALSE(c.outputs_zeroed());
+  EXPECT_EQ(c.output_state(), SetpointState::kControl);
+  EXPECT_TRUE(c.joint_voltages(0).isApprox(kept, 1e-12));
+  // ZeroGuard: zero in the guard too, resume_samples needed.
+  c.ZeroGuard();
+  EXPECT_EQ(c.guard().state(), SetpointState::kZero);
+  EXPECT_EQ(c.joint_voltages(0).norm(), 0.0);
+  for (int i = 0; i < 3; ++i) {
+    (void)c.Sample(2 * kP + i * kP, true, in.q, in.tau_ext, in.g);
+    EXPECT_EQ(c.joint_voltages(0).norm() > 0.0, i == 2) << i;
+  }
 }
 
 TEST(ControlCycleGuard, SampleAndTickDoNotAllocate) {

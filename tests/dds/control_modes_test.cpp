@@ -463,6 +463,67 @@ TEST_F(ControlModesTest, LateInputsHoldThenRampThenZeroAndFreshSamplesResume) {
   EXPECT_GT(MaxAbs(Setpoints(limb)), 0.0);
 }
 
+/// On the stamp clock (a lock-step plant: controller.late_samples.clock: stamp), a wall-clock
+/// stale spell sends zero at once, but the guard runs on the plant's time, which did not move:
+/// the next sample, one period on, is controlled at once (before, each spell needed
+/// resume_samples fresh samples, and a plant slow between most steps under the sanitizers was
+/// hardly controlled: experiment_over_dds). A sample late in the plant's time counts as late,
+/// and a restart of the plant's time starts from zero.
+TEST_F(ControlModesTest, OnTheStampClockAWallStaleSpellZeroesAndTheNextStepIsControlled) {
+  configure_ = [](Config* c) { c->controller.late_samples_stamp_clock = true; };
+  Start(127);
+  int k = 0;
+  Steps(&k, 2);
+  const std::string limb = "right_arm";
+  const std::size_t nj = config_.limbs[Limb(limb)].joints.size();
+  std::vector<double> gains = HoldHere(limb, 0.3);
+  gains[nj + JointOf(limb, "r_elbow")] -= 0.05;
+  Reply reply = SetMode(limb, "impedance", gains);
+  ASSERT_TRUE(reply.success) << reply.reason;
+  Steps(&k, 5);
+  const std::vector<double> before = Setpoints(limb);
+  ASSERT_GT(MaxAbs(before), 0.0);
+
+  // Wall time far past the stale limit and any ramp: zero out, the guard untouched.
+  const std::uint64_t zeros = service_->counters().zero_setpoints_published;
+  now_ += std::chrono::milliseconds(500);
+  service_->Spin(std::chrono::milliseconds(0));
+  EXPECT_TRUE(service_->counters().inputs_stale);
+  EXPECT_GT(service_->counters().zero_setpoints_published, zeros);
+  EXPECT_EQ(MaxAbs(Setpoints(limb)), 0.0);
+  EXPECT_EQ(service_->control().output_state(), core::SetpointState::kZero);
+  EXPECT_EQ(service_->control().guard().state(), core::SetpointState::kControl);
+
+  // The plant's next step, one period on in its time: the law's setpoints at once.
+  GoodStep(++k);
+  EXPECT_FALSE(service_->counters().inputs_stale);
+  EXPECT_GT(MaxAbs(Setpoints(limb)), 0.0);
+  EXPECT_EQ(service_->control().output_state(), core::SetpointState::kControl);
+  const std::vector<double> resumed = Setpoints(limb);
+
+  // A step late in the plant's time (its stamp 2 periods on): counted late; being fresh, it
+  // ends the hold at once and is controlled (nothing holds between samples on this clock).
+  const std::uint64_t late = service_->control().guard().counts().late_samples;
+  k += 1;
+  GoodStep(++k);
+  EXPECT_EQ(service_->control().guard().counts().late_samples, late + 1);
+  EXPECT_EQ(service_->control().guard().state(), core::SetpointState::kControl);
+  EXPECT_NE(Setpoints(limb), resumed);
+
+  // A stale spell, then the plant's time restarts: zero until resume_samples fresh samples.
+  now_ += std::chrono::milliseconds(500);
+  service_->Spin(std::chrono::milliseconds(0));
+  ASSERT_TRUE(service_->counters().inputs_stale);
+  k = 0;
+  const int resume = config_.controller.late_samples.resume_samples;
+  for (int i = 1; i < resume; ++i) {
+    GoodStep(++k);
+    EXPECT_EQ(MaxAbs(Setpoints(limb)), 0.0) << "fresh sample " << i << " after the restart";
+  }
+  GoodStep(++k);
+  EXPECT_GT(MaxAbs(Setpoints(limb)), 0.0);
+}
+
 TEST_F(ControlModesTest, StatusReportsEachLimbsMode) {
   Start(123);
   int k = 0;

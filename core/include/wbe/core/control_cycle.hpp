@@ -85,6 +85,19 @@ class ControlCycle {
   /// changed (publish them again).
   bool Tick(double now);
   [[nodiscard]] const SetpointGuard& guard() const { return guard_; }
+  /// Cycle: every output zero until the next Sample (or a Tick that changes the guard's
+  /// scale); the guard and the kept setpoints stay as they are. For a guard on a lock-step
+  /// plant's clock (controller.late_samples.clock: stamp): a wall-clock stale spell sends zero,
+  /// but the plant's own time has not moved, so its next sample, one period on, resumes control.
+  void ZeroOutputs();
+  /// Cycle: the guard zero now (SetpointGuard::Zero) and the outputs with it: a restart of the
+  /// guard's clock, after which resume_samples fresh samples are needed.
+  void ZeroGuard();
+  [[nodiscard]] bool outputs_zeroed() const { return zeroed_; }
+  /// What the outputs are: kZero after ZeroOutputs, else the guard's state.
+  [[nodiscard]] SetpointState output_state() const {
+    return zeroed_ ? SetpointState::kZero : guard_.state();
+  }
 
   /// After Compute, Sample or Tick: limb l's motor voltages (LimbControlParams::motors order) [V] and its
   /// joint-space voltages T^T u (LimbSpec::joints order) [V].
@@ -108,6 +121,7 @@ class ControlCycle {
   VecX g_, hold_;
   SetpointGuard guard_;
   std::vector<VecX> kept_motor_, kept_joint_;  ///< the setpoints of the last fresh sample
+  bool zeroed_ = false;  ///< ZeroOutputs since the last Sample or applied Tick
 
   /// Cycle: outputs = kept setpoints times the guard's scale (zero for an inactive limb).
   void ApplyGuard();

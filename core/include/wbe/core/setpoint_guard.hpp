@@ -52,6 +52,9 @@ class SetpointGuard {
   /// Cycle: no sample; advances hold, ramp and zero to `now` [s]. Returns true when scale()
   /// changed (the setpoints must be published again).
   bool Tick(double now);
+  /// Cycle: zero now, as past the deadline (a restart of the caller's clock); resume_samples
+  /// fresh samples in a row, counted from here, end it. No-op before the first fresh sample.
+  void Zero();
 
   [[nodiscard]] SetpointState state() const { return state_; }
   /// The factor on the held setpoints: 1 (control, hold), 1 -> 0 (ramp), 0 (zero).
