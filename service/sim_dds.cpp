@@ -84,13 +84,21 @@ void RunSimDds(const SimDdsOptions& options) {
   // so that a user can tell the plant's pacing from the service's when samples come late.
   std::int64_t late_steps = 0;  ///< published more than one period after their slot
   double worst_late = 0.0;      ///< [s]
+  // A plant that fell more than the service's input history (16 samples: InputQos) behind, as
+  // after a stall of its own, steps to catch up but publishes only once it is within it again:
+  // a robot's bridge has no backlog of old samples to send, and a burst of them would only
+  // overwrite each other in the service's history. Counted and said at the end.
+  constexpr double kBacklogPeriods = 16.0;
+  std::int64_t skipped_steps = 0;
   const auto pacing = [&] {
     if (!options.lockstep) {
       std::fprintf(stderr,
                    "wbe sim --dds: pacing: %lld of %lld samples published more than one period "
-                   "(%.1f ms) late, the worst %.2f ms late\n",
+                   "(%.1f ms) late, the worst %.2f ms late; %lld steps not published, more than "
+                   "%.0f periods behind\n",
                    static_cast<long long>(late_steps), static_cast<long long>(steps),
-                   1e3 * scenario.time_step, 1e3 * worst_late);
+                   1e3 * scenario.time_step, 1e3 * worst_late,
+                   static_cast<long long>(skipped_steps), kBacklogPeriods);
     }
   };
   auto stopped = [&] {
@@ -145,6 +153,11 @@ void RunSimDds(const SimDdsOptions& options) {
           std::chrono::duration<double>(SteadyClock::now() - wall_start).count() -
           (s.t - scenario.time_step);
       worst_late = std::max(worst_late, late);
+      if (late > kBacklogPeriods * scenario.time_step) {
+        ++skipped_steps;
+        link.DrainSetpoints();
+        continue;
+      }
       late_steps += late > scenario.time_step ? 1 : 0;
     }
     link.Publish(s, !ft_dropped);

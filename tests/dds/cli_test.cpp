@@ -1,8 +1,11 @@
 /// The DDS commands' command lines, run as the built `wbe` (errors: exit 2, a message naming
-/// the file, line and key or the topic). Domains 50..53.
+/// the file, line and key or the topic). Domains 50..54.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "tests/service/test_util.hpp"
@@ -105,6 +108,35 @@ TEST(DdsCli, SimDdsRtRefusalIsSaidOnceAndThePacingIsReported) {
   run = RunCommand(Wbe("sim --rt --scenario " + scenario + " --log /dev/null"));
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--rt requires --dds"), std::string::npos) << run.err;
+}
+
+/// A real-time plant stopped for 300 ms (as by a stall of its own) steps to catch up but
+/// publishes only once it is within 16 periods of its slot again: no burst of old samples. The
+/// pacing line counts the steps it did not publish; every step is still simulated and logged.
+TEST(DdsCli, APlantFarBehindItsSlotsSkipsPublishingAndSaysHowManyItSkipped) {
+  const std::string scenario = ShellQuote(std::string(WBE_SOURCE_DIR) +
+                                          "/config/scenarios/static_pose.yaml");
+  TempDir dir;
+  const std::string log = ShellQuote((dir.path() / "sim.jsonl").string());
+  // Once the run has begun (its first line logged), SIGSTOP for 0.3 s, then SIGCONT.
+  const std::string sim = Wbe("sim --dds --realtime --domain 54 --duration 1.5 --scenario " +
+                              scenario + " --log " + log);
+  const auto run = RunCommand("sh -c " + ShellQuote(sim + " & p=$!; while [ ! -s " + log +
+                                                    " ]; do sleep 0.01; done; sleep 0.1; "
+                                                    "kill -STOP $p; sleep 0.3; kill -CONT $p; "
+                                                    "wait $p"));
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  const std::string key = " steps not published, more than 16 periods behind";
+  const std::size_t at = run.err.find(key);
+  ASSERT_NE(at, std::string::npos) << run.err;
+  const std::size_t begin = run.err.rfind(' ', at - 1) + 1;
+  const long skipped = std::stol(run.err.substr(begin, at - begin));
+  EXPECT_GE(skipped, 200) << "about 300 ms behind, less the 16 periods: " << run.err;
+  EXPECT_LE(skipped, 1500) << run.err;
+  EXPECT_NE(run.err.find("1500 steps (1.500 s simulated)"), std::string::npos) << run.err;
+  std::ifstream in(dir.path() / "sim.jsonl");
+  const std::string lines((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(std::count(lines.begin(), lines.end(), '\n'), 1500) << "every step logged";
 }
 
 }  // namespace
