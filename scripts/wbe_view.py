@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """A live terminal view of a running `wbe serve`: per-limb external joint torques (tau_e), the
-contact wrenches and the service's status, refreshed about 10 times a second. Ctrl-C quits.
+contact wrenches, the located contacts (with estimator.localisation on: the link touched, the
+point in its frame and the force) and the service's status, refreshed about 10 times a second.
+Ctrl-C quits.
 
     CYCLONEDDS_URI=file://$PWD/config/cyclonedds-loopback.xml PYTHONPATH=.deps/python \\
         python3 scripts/wbe_view.py [--config config/icub.yaml] [--domain N]
@@ -47,6 +49,8 @@ def main():
     prefix = dds.get("topic_prefix", "rt/wbe/")
     limbs = list(config["limbs"].keys())
     contacts = [c if isinstance(c, str) else c["frame"] for c in config["estimator"]["contacts"]]
+    localisation = config["estimator"].get("localisation") or {}
+    located = list(localisation.get("sub_models") or []) if localisation.get("enabled") else []
 
     from cyclonedds.domain import DomainParticipant
     from cyclonedds.sub import DataReader
@@ -60,6 +64,11 @@ def main():
     for frame in contacts:
         topic = Topic(participant, f"{prefix}contacts/{frame}", types.WrenchStamped)
         readers[("contact", frame)] = DataReader(participant, topic, qos=qos)
+    for sub_model in located:
+        topic = Topic(participant, f"{prefix}located/{sub_model}", types.WrenchStamped)
+        readers[("located", sub_model)] = DataReader(participant, topic, qos=qos)
+        topic = Topic(participant, f"{prefix}located/{sub_model}/point", types.PointStamped)
+        readers[("point", sub_model)] = DataReader(participant, topic, qos=qos)
     readers[("status", "")] = DataReader(
         participant, Topic(participant, f"{prefix}status", types.EstimatorStatus), qos=qos)
 
@@ -110,6 +119,21 @@ def main():
             out.append(f"  {frame:<10} f = [{f.x:+7.2f} {f.y:+7.2f} {f.z:+7.2f}]  "
                        f"m = [{m.x:+6.2f} {m.y:+6.2f} {m.z:+6.2f}]  "
                        f"{'#' * min(BAR, int(round(norm / 10.0 * BAR)))}")
+        if located:
+            out += ["", "located contacts (estimator.localisation): the link touched, the point "
+                    "in its frame [mm], the force [N]"]
+        for sub_model in located:
+            w, p = latest.get(("located", sub_model)), latest.get(("point", sub_model))
+            if w is None or p is None:
+                out.append(f"  {sub_model:<12} (nothing yet)")
+            elif not p.header.frame_id:
+                out.append(f"  {sub_model:<12} nothing located")
+            else:
+                f, q = w.wrench.force, p.point
+                norm = math.sqrt(f.x ** 2 + f.y ** 2 + f.z ** 2)
+                out.append(f"  {sub_model:<12} on {p.header.frame_id:<12} at "
+                           f"[{1e3 * q.x:+7.1f} {1e3 * q.y:+7.1f} {1e3 * q.z:+7.1f}]  "
+                           f"f = [{f.x:+7.2f} {f.y:+7.2f} {f.z:+7.2f}]  |f| {norm:6.2f}")
         text = "\n".join(out)
         if tty:
             sys.stdout.write("\x1b[H\x1b[2J" + text + "\n")

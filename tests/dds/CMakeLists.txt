@@ -53,12 +53,13 @@ set_tests_properties(dds.offsets_serve PROPERTIES
   TIMEOUT 600 LABELS "dds;offsets")
 
 # The located contact over DDS (issue 12): a forearm poke from `wbe sim --dds --lockstep`, the
-# located point and wrench read by a Python subscriber (domain 165).
+# located point and wrench read by a Python subscriber (domain 165), and the run recorded by
+# `wbe serve --record` decoded by mcap and rosbags (independent readers).
 add_test(NAME dds.located_contact
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/located_test.py
           $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 165)
 set_tests_properties(dds.located_contact PROPERTIES
-  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
+  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python:${PROJECT_SOURCE_DIR}/.deps/python-mcap"
   TIMEOUT 300)
 
 # `wbe experiment --dds` against `wbe serve` (domain 41): identify_elbow and a short stiffness

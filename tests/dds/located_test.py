@@ -7,7 +7,9 @@ Checks, at full force: frame_id is l_forearm, the point within 2 cm of the truth
 scenario run without DDS: the pokes are seeded), the force within 10 % of the truth's, the
 wrist joints' tau_e within 0.05 N m of the truth's (l_wrist_prosup turns the forearm, so it
 carries the poke; pitch and yaw are beyond it: zero); nothing located (frame_id "") before the
-first poke.
+first poke. `wbe serve --record` records the run meanwhile; the MCAP file is then decoded by
+two independent readers (mcap with mcap-ros2-support, and rosbags): every step's located
+wrench and point are in it, and are exactly what the subscriber read (frame_id, values).
 
 usage: located_test.py WBE_EXE SOURCE_DIR DOMAIN   (CYCLONEDDS_URI, PYTHONPATH from ctest)
 """
@@ -87,8 +89,9 @@ def main():
                 poke["tau_e"] = row["truth"]["external_joint_torques"]
             truth[round(row["t"] * 1000)] = poke
 
-    serve = subprocess.Popen([wbe, "serve", "--config", config, "--domain", str(domain)],
-                             stderr=subprocess.PIPE, text=True)
+    recording = os.path.join(tmp, "located.mcap")
+    serve = subprocess.Popen([wbe, "serve", "--config", config, "--domain", str(domain),
+                              "--record", recording], stderr=subprocess.PIPE, text=True)
     participant = DomainParticipant(domain)
     qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
               Policy.History.KeepLast(4096),
@@ -121,6 +124,13 @@ def main():
         if time.monotonic() - start > PATIENCE or serve.poll() is not None:
             fail("the subscriber never matched wbe serve's located writers", serve)
         time.sleep(0.01)
+    # The live view beside it (scripts/wbe_view.py, not a terminal: one block per refresh).
+    # Its output goes to a file: a pipe read only at the end would fill and block it.
+    view_file = open(os.path.join(tmp, "view.txt"), "w+")
+    view = subprocess.Popen([sys.executable, os.path.join(source, "scripts", "wbe_view.py"),
+                             "--config", config, "--domain", str(domain), "--rate", "100"],
+                            stdout=view_file, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)  # the view's discovery
     sim = subprocess.run([wbe, "sim", "--dds", "--lockstep", "--config", config,
                           "--domain", str(domain), "--scenario", scenario],
                          capture_output=True, text=True, timeout=PATIENCE * 4)
@@ -132,6 +142,24 @@ def main():
         time.sleep(0.01)
     done.set()
     thread.join()
+    time.sleep(0.2)
+    view.send_signal(signal.SIGINT)
+    _, view_err = view.communicate(timeout=PATIENCE)
+    view_file.seek(0)
+    view_out = view_file.read()
+    if view.returncode != 0:
+        fail(f"wbe_view.py exited with {view.returncode}: {view_err}", serve)
+    # What the view showed: the arm's sub-model located on the forearm during the pokes, and
+    # nothing located on it at some other refresh (the arm at rest before the first poke).
+    shown = [line.split() for line in view_out.splitlines()
+             if line.strip().startswith("l_upper_arm ")]
+    on_forearm = sum(1 for w in shown if w[1:3] == ["on", "l_forearm"])
+    nothing = sum(1 for w in shown if w[1:3] == ["nothing", "located"])
+    print(f"wbe_view.py: {len(shown)} refreshes of l_upper_arm, {on_forearm} on l_forearm, "
+          f"{nothing} with nothing located")
+    if on_forearm == 0 or nothing == 0 or any(w[1] not in ("on", "nothing", "(nothing")
+                                              for w in shown):
+        fail(f"the live view did not show the located contact: {view_out[-3000:]}", serve)
     serve.send_signal(signal.SIGINT)
     serve.wait(timeout=PATIENCE)
     if serve.returncode != 0:
@@ -173,7 +201,64 @@ def main():
         fail(f"force error {worst_force}")
     if worst_wrist > WRIST_TOLERANCE:
         fail(f"wrist tau_e {worst_wrist} N m > {WRIST_TOLERANCE}")
+    check_recording(recording, got, steps)
     print("PASS")
+
+
+def check_recording(path, got, steps):
+    """The run as `wbe serve --record` wrote it, read by mcap + mcap-ros2-support and by
+    rosbags: every step's located wrench and point, equal to what the subscriber read."""
+    try:
+        from mcap.reader import make_reader
+        from mcap_ros2.decoder import DecoderFactory
+        from pathlib import Path
+        from rosbags.highlevel import AnyReader
+    except ImportError as e:
+        fail(f"{e}: run scripts/setup.sh (it installs mcap, mcap-ros2-support and rosbags)")
+    topics = {"/wbe/located/l_upper_arm": "wrench", "/wbe/located/l_upper_arm/point": "point"}
+    recorded = {k: {} for k in topics.values()}
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, _, m in reader.iter_decoded_messages(topics=list(topics)):
+            key = topics[channel.topic]
+            want = {"wrench": "geometry_msgs/msg/WrenchStamped",
+                    "point": "geometry_msgs/msg/PointStamped"}[key]
+            if schema.name != want:
+                fail(f"{path}: {channel.topic} has schema {schema.name}, not {want}")
+            recorded[key][round(1000 * (m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec))] = m
+    counts = {}
+    with AnyReader([Path(path)]) as r:
+        for connection, _, raw in r.messages(
+                connections=[c for c in r.connections if c.topic in topics]):
+            m = r.deserialize(raw, connection.msgtype)
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+            key = topics[connection.topic]
+            ms = round(1000 * (m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec))
+            mine = recorded[key].get(ms)
+            if mine is None or m.header.frame_id != mine.header.frame_id:
+                fail(f"{path}: rosbags and mcap disagree on {connection.topic} at {ms} ms")
+    for topic, key in topics.items():
+        if len(recorded[key]) != steps or counts.get(topic) != steps:
+            fail(f"{path}: {len(recorded[key])} (mcap) and {counts.get(topic)} (rosbags) "
+                 f"messages on {topic}, not one per step ({steps})")
+        for ms, m in recorded[key].items():
+            s = got[key].get(ms)
+            if s is None or m.header.frame_id != s.header.frame_id:
+                fail(f"{path}: {topic} at {ms} ms: frame_id '{m.header.frame_id}' recorded, "
+                     f"the subscriber read {None if s is None else repr(s.header.frame_id)}")
+            if key == "point":
+                same = [m.point.x, m.point.y, m.point.z] == [s.point.x, s.point.y, s.point.z]
+            else:
+                same = ([m.wrench.force.x, m.wrench.force.y, m.wrench.force.z,
+                         m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] ==
+                        [s.wrench.force.x, s.wrench.force.y, s.wrench.force.z,
+                         s.wrench.torque.x, s.wrench.torque.y, s.wrench.torque.z])
+            if not same:
+                fail(f"{path}: {topic} at {ms} ms: the recorded values differ from the "
+                     f"subscriber's")
+    located = sum(1 for m in recorded["point"].values() if m.header.frame_id == "l_forearm")
+    print(f"{path}: {steps} steps of the located wrench and point, decoded by mcap and "
+          f"rosbags, equal to the subscriber's; {located} located on l_forearm")
 
 
 if __name__ == "__main__":
