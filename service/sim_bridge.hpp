@@ -34,9 +34,11 @@ struct SimDdsOptions {
   double ft_dropout_start = -1.0;
   double ft_dropout_duration = 0.0;
   double lockstep_timeout = 10.0;  ///< [s] to wait for wbe serve at each step
-  /// --min-readers (with --lockstep): readers each input writer must match before step 0 (the
-  /// service and any recorder that must hold every step).
+  /// --min-readers: readers each input writer must match before step 0 (the service and any
+  /// recorder that must hold every step).
   int min_readers = 1;
+  /// --start-wait (real time): seconds to wait for them before publishing anyway.
+  double start_wait = 5.0;
   /// --rt, --rt-priority, --cpu: SCHED_FIFO (and a CPU) for the plant's threads, so that its
   /// 1 kHz pacing does not wait for a CPU (docs/sim.md, "Pacing"); no memory locking.
   RealtimeConfig realtime{false, 20, -1, false};

@@ -325,10 +325,16 @@ void AddSimCommand(CLI::App& app) {
       ->check(CLI::Range(0.1, 600.0))
       ->needs(dds_flag);
   cmd->add_option("--min-readers", dds->min_readers,
-                  "With --lockstep: start when each input topic has this many matched readers "
-                  "(the service plus recorders or viewers that must see step 0)")
+                  "With --dds: start when each input topic has this many matched readers (the "
+                  "service plus recorders or viewers that must see step 0)")
       ->check(CLI::Range(1, 64))
-      ->needs(lockstep_flag);
+      ->needs(dds_flag);
+  cmd->add_option("--start-wait", dds->start_wait,
+                  "With --dds, real time: seconds to wait for wbe serve (and --min-readers) "
+                  "before publishing anyway")
+      ->check(CLI::Range(0.0, 600.0))
+      ->needs(dds_flag)
+      ->excludes(lockstep_flag);
   cmd->add_option("--config", dds->config, "With --dds: the wbe configuration (dds section)")
       ->needs(dds_flag);
   cmd->add_option("--domain", dds->domain, "With --dds: DDS domain id (overrides dds.domain_id)")

@@ -119,6 +119,17 @@ void RunSimDds(const SimDdsOptions& options) {
     } catch (const StopRequestedError&) {
       throw stopped();
     }
+  } else {
+    // Real time: the same wait, bounded, so that the first samples are not published before
+    // the service (and --min-readers) matched them (the soaks lost their first 13); without
+    // one the plant runs on, as a robot's bridge does, and says so once.
+    try {
+      link.WaitForService(options.start_wait, options.min_readers);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "wbe sim --dds: %s; publishing anyway\n", e.what());
+    } catch (const StopRequestedError&) {
+      throw stopped();
+    }
   }
 
   // --log: the same lines as `wbe sim --log` (replay input + sensors + truth), for checking

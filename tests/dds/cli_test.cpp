@@ -70,9 +70,12 @@ TEST(DdsCli, SimDdsFlagsNeedDdsAndLogStillRequiredWithout) {
   run = RunCommand(Wbe("sim --ft-dropout 0.1,0.2 --scenario " + scenario + " --log /dev/null"));
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--ft-dropout requires --dds"), std::string::npos) << run.err;
-  run = RunCommand(Wbe("sim --dds --min-readers 2 --scenario " + scenario));
+  run = RunCommand(Wbe("sim --min-readers 2 --scenario " + scenario + " --log /dev/null"));
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.err.find("--min-readers requires --lockstep"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("--min-readers requires --dds"), std::string::npos) << run.err;
+  run = RunCommand(Wbe("sim --dds --lockstep --start-wait 1 --scenario " + scenario));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--lockstep excludes --start-wait"), std::string::npos) << run.err;
   // With --dds, --log writes the truth into each line, so a separate --truth file is refused;
   // a dropout needs a start >= 0 and a positive duration.
   run = RunCommand(Wbe("sim --dds --scenario " + scenario + " --log /dev/null --truth /dev/null"));
@@ -93,7 +96,7 @@ TEST(DdsCli, SimDdsRtRefusalIsSaidOnceAndThePacingIsReported) {
   const std::string scenario = ShellQuote(std::string(WBE_SOURCE_DIR) +
                                           "/config/scenarios/static_pose.yaml");
   auto run = RunCommand(Wbe("sim --dds --realtime --rt --rt-priority 1 --cpu 1023 --domain 53 "
-                            "--duration 0.3 --scenario " + scenario));
+                            "--start-wait 0.2 --duration 0.3 --scenario " + scenario));
   EXPECT_EQ(run.exit_code, 0) << run.err;
   const std::string said = "wbe sim --dds: real time: ";
   const std::size_t first = run.err.find(said);
@@ -101,6 +104,9 @@ TEST(DdsCli, SimDdsRtRefusalIsSaidOnceAndThePacingIsReported) {
   EXPECT_EQ(run.err.find(said, first + said.size()), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("affinity to CPU 1023 refused"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("running on without what was refused"), std::string::npos) << run.err;
+  // No service: the bounded start wait says so once, and the run goes on.
+  EXPECT_NE(run.err.find("no wbe serve on domain 53 within"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("; publishing anyway\n"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("wbe sim --dds: pacing: "), std::string::npos) << run.err;
   EXPECT_NE(run.err.find(" of 300 samples published more than one period (1.0 ms) late"),
             std::string::npos)
@@ -119,8 +125,8 @@ TEST(DdsCli, APlantFarBehindItsSlotsSkipsPublishingAndSaysHowManyItSkipped) {
   TempDir dir;
   const std::string log = ShellQuote((dir.path() / "sim.jsonl").string());
   // Once the run has begun (its first line logged), SIGSTOP for 0.3 s, then SIGCONT.
-  const std::string sim = Wbe("sim --dds --realtime --domain 54 --duration 1.5 --scenario " +
-                              scenario + " --log " + log);
+  const std::string sim = Wbe("sim --dds --realtime --domain 54 --start-wait 0.2 --duration 1.5 "
+                              "--scenario " + scenario + " --log " + log);
   const auto run = RunCommand("sh -c " + ShellQuote(sim + " & p=$!; while [ ! -s " + log +
                                                     " ]; do sleep 0.01; done; sleep 0.1; "
                                                     "kill -STOP $p; sleep 0.3; kill -CONT $p; "
