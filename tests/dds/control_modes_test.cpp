@@ -171,6 +171,17 @@ class ControlModesTest : public testing::ServiceFixture {
     }
     return m;
   }
+  /// Steps 2, then `limb` in impedance mode (K_d 0.3) with the elbow's q_d 0.05 rad off the
+  /// pose (non-zero setpoints), then 5 more steps.
+  void ImpedanceOffItsRestPose(int* k, const std::string& limb) {
+    Steps(k, 2);
+    const std::size_t nj = config_.limbs[Limb(limb)].joints.size();
+    std::vector<double> gains = HoldHere(limb, 0.3);
+    gains[nj + JointOf(limb, "r_elbow")] -= 0.05;
+    const Reply reply = SetMode(limb, "impedance", gains);
+    ASSERT_TRUE(reply.success) << reply.reason;
+    Steps(k, 5);
+  }
   /// Impedance gains for `limb` at its current pose: K_d = kd on every joint, q_d = q_.
   std::vector<double> HoldHere(const std::string& limb, double kd) const {
     const std::vector<std::string>& joints = config_.limbs[Limb(limb)].joints;
@@ -407,14 +418,8 @@ TEST_F(ControlModesTest, AResentRequestGetsTheStoredReplyAndDoesNotRunAgain) {
 TEST_F(ControlModesTest, LateInputsHoldThenRampThenZeroAndFreshSamplesResume) {
   Start(122);
   int k = 0;
-  Steps(&k, 2);
   const std::string limb = "right_arm";
-  const std::size_t nj = config_.limbs[Limb(limb)].joints.size();
-  std::vector<double> gains = HoldHere(limb, 0.3);
-  gains[nj + JointOf(limb, "r_elbow")] -= 0.05;
-  Reply reply = SetMode(limb, "impedance", gains);
-  ASSERT_TRUE(reply.success) << reply.reason;
-  Steps(&k, 5);
+  ASSERT_NO_FATAL_FAILURE(ImpedanceOffItsRestPose(&k, limb));
   const std::vector<double> before = Setpoints(limb);
   ASSERT_GT(MaxAbs(before), 0.0);
   ASSERT_FALSE(service_->counters().inputs_stale);
@@ -473,14 +478,8 @@ TEST_F(ControlModesTest, OnTheStampClockAWallStaleSpellZeroesAndTheNextStepIsCon
   configure_ = [](Config* c) { c->controller.late_samples_stamp_clock = true; };
   Start(127);
   int k = 0;
-  Steps(&k, 2);
   const std::string limb = "right_arm";
-  const std::size_t nj = config_.limbs[Limb(limb)].joints.size();
-  std::vector<double> gains = HoldHere(limb, 0.3);
-  gains[nj + JointOf(limb, "r_elbow")] -= 0.05;
-  Reply reply = SetMode(limb, "impedance", gains);
-  ASSERT_TRUE(reply.success) << reply.reason;
-  Steps(&k, 5);
+  ASSERT_NO_FATAL_FAILURE(ImpedanceOffItsRestPose(&k, limb));
   const std::vector<double> before = Setpoints(limb);
   ASSERT_GT(MaxAbs(before), 0.0);
 
