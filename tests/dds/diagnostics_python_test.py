@@ -20,16 +20,11 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from wbe_test import fail  # noqa: E402
+
 DURATION = 0.3  # [s] simulated
 PATIENCE = 60.0  # [s] upper bound of any wait; reached only when something is broken
-
-
-def fail(message, *procs):
-    for p in procs:
-        if p.poll() is None:
-            p.kill()
-    print("FAIL: " + message, file=sys.stderr)
-    sys.exit(1)
 
 
 def main():

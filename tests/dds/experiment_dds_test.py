@@ -26,17 +26,12 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from wbe_test import fail  # noqa: E402
+
 PATIENCE = 600.0  # [s] upper bound of one experiment; reached only when something is broken
 KD = 0.3  # [N m/rad]
 PUSHES = 6
-
-
-def fail(message, *procs):
-    for p in procs:
-        if p.poll() is None:
-            p.kill()
-    print("FAIL: " + message, file=sys.stderr)
-    sys.exit(1)
 
 
 def experiment(wbe, name, out, extra, serve=None):

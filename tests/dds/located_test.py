@@ -24,18 +24,13 @@ import tempfile
 import threading
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from wbe_test import fail  # noqa: E402
+
 PATIENCE = 60.0
 POINT_TOLERANCE = 0.02   # [m] the goal for this test
 WRIST_TOLERANCE = 0.05   # [N m]
 WRISTS = ["l_wrist_prosup", "l_wrist_pitch", "l_wrist_yaw"]
-
-
-def fail(message, *procs):
-    for p in procs:
-        if p.poll() is None:
-            p.kill()
-    print("FAIL: " + message, file=sys.stderr)
-    sys.exit(1)
 
 
 def main():

@@ -18,6 +18,9 @@ import subprocess
 import sys
 import threading
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from wbe_test import fail  # noqa: E402
+
 LEFT_ARM = ["l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
             "l_wrist_prosup", "l_wrist_pitch", "l_wrist_yaw"]  # config/icub.yaml limbs.left_arm
 DURATION = 0.9        # [s] simulated
@@ -34,14 +37,6 @@ def lines_of(stream, q):
     for line in iter(stream.readline, ""):
         q.put(line)
     q.put(None)
-
-
-def fail(message, *procs):
-    for p in procs:
-        if p.poll() is None:
-            p.kill()
-    print("FAIL: " + message, file=sys.stderr)
-    sys.exit(1)
 
 
 def main():

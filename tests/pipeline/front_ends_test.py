@@ -31,17 +31,12 @@ import sys
 import threading
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from wbe_test import fail  # noqa: E402
+
 SCENARIO = "tests/sim/fixtures/noisy_ft_push.yaml"
 DURATION = 0.6  # [s]: the push starts at 0.3 s in the fixture (ramp 0.1 s)
 PATIENCE = 120.0  # [s] for any wait; reached only when something is broken
-
-
-def fail(message, *procs):
-    for p in procs:
-        if p is not None and p.poll() is None:
-            p.kill()
-    print("FAIL: " + message, file=sys.stderr)
-    sys.exit(1)
 
 
 def read_jsonl(path):
