@@ -90,6 +90,7 @@ void RunSimDds(const SimDdsOptions& options) {
   // overwrite each other in the service's history. Counted and said at the end.
   constexpr double kBacklogPeriods = 16.0;
   std::int64_t skipped_steps = 0;
+  std::int64_t skip_run = 0;  ///< steps not published since the current stall began
   const auto pacing = [&] {
     if (!options.lockstep) {
       std::fprintf(stderr,
@@ -165,9 +166,23 @@ void RunSimDds(const SimDdsOptions& options) {
           (s.t - scenario.time_step);
       worst_late = std::max(worst_late, late);
       if (late > kBacklogPeriods * scenario.time_step) {
+        if (skip_run == 0) {
+          // Once per stall (rare: a few in half an hour), so that it can be matched with the
+          // service's stale events by time.
+          std::fprintf(stderr,
+                       "wbe sim --dds: %.1f ms behind at t = %.3f s: catching up without "
+                       "publishing\n",
+                       1e3 * late, s.t);
+        }
+        ++skip_run;
         ++skipped_steps;
         link.DrainSetpoints();
         continue;
+      }
+      if (skip_run > 0) {
+        std::fprintf(stderr, "wbe sim --dds: caught up at t = %.3f s, %lld steps not published\n",
+                     s.t, static_cast<long long>(skip_run));
+        skip_run = 0;
       }
       late_steps += late > scenario.time_step ? 1 : 0;
     }

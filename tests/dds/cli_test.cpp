@@ -140,6 +140,9 @@ TEST(DdsCli, APlantFarBehindItsSlotsSkipsPublishingAndSaysHowManyItSkipped) {
   EXPECT_GE(skipped, 200) << "about 300 ms behind, less the 16 periods: " << run.err;
   EXPECT_LE(skipped, 1500) << run.err;
   EXPECT_NE(run.err.find("1500 steps (1.500 s simulated)"), std::string::npos) << run.err;
+  // The stall said when it began (and, once the plant is within 16 periods again, when it
+  // ended: not asserted, a loaded machine may keep a sanitized plant behind).
+  EXPECT_NE(run.err.find(" ms behind at t = "), std::string::npos) << run.err;
   std::ifstream in(dir.path() / "sim.jsonl");
   const std::string lines((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(std::count(lines.begin(), lines.end(), '\n'), 1500) << "every step logged";
