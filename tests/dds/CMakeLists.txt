@@ -24,43 +24,44 @@ set(WBE_DDS_LOOPBACK "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/config/cyclone
 gtest_discover_tests(dds_test TEST_PREFIX "dds." DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "${WBE_DDS_LOOPBACK}" TIMEOUT 120)
 
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+# A Python test of the built wbe, run as SCRIPT WBE SOURCE_DIR DOMAIN on loopback DDS with the
+# Python DDS client (.deps/python, and the MCAP readers' .deps/python-mcap with MCAP) on its path.
+function(wbe_dds_python_test name script domain)
+  cmake_parse_arguments(ARG "MCAP" "TIMEOUT" "LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  set(path "${PROJECT_SOURCE_DIR}/.deps/python")
+  if(ARG_MCAP)
+    string(APPEND path ":${PROJECT_SOURCE_DIR}/.deps/python-mcap")
+  endif()
+  add_test(NAME ${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${script}
+            $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} ${domain})
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${path}" TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LABELS)
+    set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
+endfunction()
+
 # The independent client: docs/examples/left_arm_tau_e.py against `wbe serve` fed by
 # `wbe sim --dds --lockstep` (domain 40), plus `wbe echo`.
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
-add_test(NAME dds.python_client
-  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
-          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 40)
-set_tests_properties(dds.python_client PROPERTIES
-  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
-  TIMEOUT 300)
+wbe_dds_python_test(dds.python_client python_client_test.py 40)
 
 # The diagnostics type both ways through the Python client (domain 225).
-add_test(NAME dds.diagnostics_python
-  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics_python_test.py
-          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 225)
-set_tests_properties(dds.diagnostics_python PROPERTIES
-  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
-  TIMEOUT 300)
+wbe_dds_python_test(dds.diagnostics_python diagnostics_python_test.py 225)
 
 # Online F/T offset tracking in `wbe serve` (issue 13; issue 15's kill -9 restart; domain 160):
 # convergence on a short offsets_hanging in lock-step, the offsets saved on SIGINT and by
 # save_offsets and back after a restart and after kill -9, freeze/reset, a bad offsets file.
-add_test(NAME dds.offsets_serve
-  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/offsets_serve_test.py
-          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 160)
-set_tests_properties(dds.offsets_serve PROPERTIES
-  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python"
-  TIMEOUT 600 LABELS "dds;offsets")
+wbe_dds_python_test(dds.offsets_serve offsets_serve_test.py 160 TIMEOUT 600 LABELS dds offsets)
 
 # The located contact over DDS (issue 12): a forearm poke from `wbe sim --dds --lockstep`, the
-# located point and wrench read by a Python subscriber (domain 165), and the run recorded by
-# `wbe serve --record` decoded by mcap and rosbags (independent readers).
-add_test(NAME dds.located_contact
-  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/located_test.py
-          $<TARGET_FILE:wbe> ${PROJECT_SOURCE_DIR} 165)
-set_tests_properties(dds.located_contact PROPERTIES
-  ENVIRONMENT "${WBE_DDS_LOOPBACK};PYTHONPATH=${PROJECT_SOURCE_DIR}/.deps/python:${PROJECT_SOURCE_DIR}/.deps/python-mcap"
-  TIMEOUT 300)
+# located point and wrench read by a Python subscriber (domain 165), the live view beside it,
+# and the run recorded by `wbe serve --record` decoded by mcap and rosbags (independent readers).
+wbe_dds_python_test(dds.located_contact located_test.py 165 MCAP)
 
 # `wbe experiment --dds` against `wbe serve` (domain 41): identify_elbow and a short stiffness
 # run and torque_tracking, each compared with the paper's target and with the same run in-process.
