@@ -96,13 +96,8 @@ def main():
     steps = re.search(r"(\d+) steps \(", sim_text)
     steps = int(steps.group(1)) if steps else -1
     pacing = re.search(r"pacing: (\d+) of \d+ samples published more than one period "
-                       r"\([0-9.]+ ms\) late, the worst ([0-9.]+) ms late; (\d+) steps not "
-                       r"published", sim_text)
-    # Steps the plant stepped but did not publish (it was more than 16 periods behind, after a
-    # stall of its own): gaps in the stamps that are not the service's losses.
-    skipped = int(pacing.group(3)) if pacing else 0
-    if lost_running is not None:
-        lost_running -= skipped
+                       r"\([0-9.]+ ms\) late, the worst ([0-9.]+) ms late; (\d+) stalls of "
+                       r"more than \d+ periods, the clock paused ([0-9.]+) ms", sim_text)
     realtime = re.search(r"real time: (.*)", sim_text)
     after_warmup = [kb for t, kb in samples if t >= warmup]
     base = after_warmup[0] if after_warmup else -1
@@ -111,7 +106,7 @@ def main():
         "seconds": seconds,
         "plant_steps": steps,
         "estimates": status.get("estimates", -1),
-        "lost_before_first_estimate": (steps - skipped - status.get("estimates", 0)
+        "lost_before_first_estimate": (steps - status.get("estimates", 0)
                                        - (lost_running or 0)) if steps > 0 else None,
         "lost_after_first_estimate": lost_running,
         "statuses_seen": len(statuses),
@@ -127,7 +122,8 @@ def main():
         "plant_realtime": realtime.group(1) if realtime else None,
         "plant_late_samples": int(pacing.group(1)) if pacing else None,
         "plant_worst_late_ms": float(pacing.group(2)) if pacing else None,
-        "plant_steps_not_published": skipped if pacing else None,
+        "plant_stalls": int(pacing.group(3)) if pacing else None,
+        "plant_paused_ms": float(pacing.group(4)) if pacing else None,
         "load_average": open("/proc/loadavg").read().split()[:3],
     }
     failures = []

@@ -84,22 +84,26 @@ void RunSimDds(const SimDdsOptions& options) {
   // so that a user can tell the plant's pacing from the service's when samples come late.
   std::int64_t late_steps = 0;  ///< published more than one period after their slot
   double worst_late = 0.0;      ///< [s]
-  // A plant that fell more than the service's input history (16 samples: InputQos) behind, as
-  // after a stall of its own, steps to catch up but publishes only once it is within it again:
-  // a robot's bridge has no backlog of old samples to send, and a burst of them would only
-  // overwrite each other in the service's history. Counted and said at the end.
+  // A plant more than the service's input history (16 samples: InputQos) behind its slots, as
+  // after a stall of its own, does not publish its backlog back to back (a burst that would
+  // overwrite itself in the service's history, and that a robot's bridge never sends): its
+  // clock pauses instead, the slots moved on by the stall, and every step is still published,
+  // one period apart. A plant slower than real time (a sanitized build) pauses every 16 periods
+  // and so runs as fast as it can. Counted and said at the end, the first stalls also as they
+  // happen.
   constexpr double kBacklogPeriods = 16.0;
-  std::int64_t skipped_steps = 0;
-  std::int64_t skip_run = 0;  ///< steps not published since the current stall began
+  constexpr int kStallsSaid = 10;
+  std::int64_t stalls = 0;
+  double paused = 0.0;  ///< [s] in all
   const auto pacing = [&] {
     if (!options.lockstep) {
       std::fprintf(stderr,
                    "wbe sim --dds: pacing: %lld of %lld samples published more than one period "
-                   "(%.1f ms) late, the worst %.2f ms late; %lld steps not published, more than "
-                   "%.0f periods behind\n",
+                   "(%.1f ms) late, the worst %.2f ms late; %lld stalls of more than %.0f "
+                   "periods, the clock paused %.1f ms in all\n",
                    static_cast<long long>(late_steps), static_cast<long long>(steps),
-                   1e3 * scenario.time_step, 1e3 * worst_late,
-                   static_cast<long long>(skipped_steps), kBacklogPeriods);
+                   1e3 * scenario.time_step, 1e3 * worst_late, static_cast<long long>(stalls),
+                   kBacklogPeriods, 1e3 * paused);
     }
   };
   auto stopped = [&] {
@@ -143,6 +147,7 @@ void RunSimDds(const SimDdsOptions& options) {
     }
   }
   wall_start = SteadyClock::now();
+  auto slots = wall_start;  ///< real time: step k's slot is slots + t_k - dt (moved by stalls)
   while (!simulation.done() && !StopRequested()) {
     if (nmotors > 0) {
       // Joint-space voltages to the motors, as the scenario's PD; added to its own voltages.
@@ -161,28 +166,23 @@ void RunSimDds(const SimDdsOptions& options) {
       WriteLogLine(*log, SimLogLine(simulation), !options.lockstep);
     }
     if (!options.lockstep) {
-      const double late =
-          std::chrono::duration<double>(SteadyClock::now() - wall_start).count() -
-          (s.t - scenario.time_step);
+      const double late = std::chrono::duration<double>(SteadyClock::now() - slots).count() -
+                          (s.t - scenario.time_step);
       worst_late = std::max(worst_late, late);
       if (late > kBacklogPeriods * scenario.time_step) {
-        if (skip_run == 0) {
-          // Once per stall (rare: a few in half an hour), so that it can be matched with the
-          // service's stale events by time.
+        ++stalls;
+        paused += late;
+        slots += std::chrono::duration_cast<SteadyClock::duration>(
+            std::chrono::duration<double>(late));
+        if (stalls <= kStallsSaid) {
+          // Rare on a real-time plant (a few in half an hour): said, so that it can be matched
+          // with the service's stale events by time.
           std::fprintf(stderr,
-                       "wbe sim --dds: %.1f ms behind at t = %.3f s: catching up without "
-                       "publishing\n",
-                       1e3 * late, s.t);
+                       "wbe sim --dds: %.1f ms behind at t = %.3f s: the plant's clock paused, "
+                       "no backlog published%s\n",
+                       1e3 * late, s.t,
+                       stalls == kStallsSaid ? " (further stalls are counted, not said)" : "");
         }
-        ++skip_run;
-        ++skipped_steps;
-        link.DrainSetpoints();
-        continue;
-      }
-      if (skip_run > 0) {
-        std::fprintf(stderr, "wbe sim --dds: caught up at t = %.3f s, %lld steps not published\n",
-                     s.t, static_cast<long long>(skip_run));
-        skip_run = 0;
       }
       late_steps += late > scenario.time_step ? 1 : 0;
     }
@@ -201,7 +201,8 @@ void RunSimDds(const SimDdsOptions& options) {
                                  " s) within " + std::to_string(options.lockstep_timeout) + " s");
       }
     } else {
-      std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(s.t));
+      std::this_thread::sleep_until(slots + std::chrono::duration_cast<SteadyClock::duration>(
+                                                std::chrono::duration<double>(s.t)));
     }
     link.DrainSetpoints();
   }

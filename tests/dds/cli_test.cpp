@@ -116,10 +116,10 @@ TEST(DdsCli, SimDdsRtRefusalIsSaidOnceAndThePacingIsReported) {
   EXPECT_NE(run.err.find("--rt requires --dds"), std::string::npos) << run.err;
 }
 
-/// A real-time plant stopped for 300 ms (as by a stall of its own) steps to catch up but
-/// publishes only once it is within 16 periods of its slot again: no burst of old samples. The
-/// pacing line counts the steps it did not publish; every step is still simulated and logged.
-TEST(DdsCli, APlantFarBehindItsSlotsSkipsPublishingAndSaysHowManyItSkipped) {
+/// A real-time plant stopped for 300 ms (as by a stall of its own) does not publish its
+/// backlog back to back: its clock pauses, and every step is still published one period apart
+/// (the run takes the 300 ms longer). The stall is said, and counted in the pacing line.
+TEST(DdsCli, APlantFarBehindItsSlotsPausesItsClockInsteadOfPublishingABacklog) {
   const std::string scenario = ShellQuote(std::string(WBE_SOURCE_DIR) +
                                           "/config/scenarios/static_pose.yaml");
   TempDir dir;
@@ -132,17 +132,21 @@ TEST(DdsCli, APlantFarBehindItsSlotsSkipsPublishingAndSaysHowManyItSkipped) {
                                                     "kill -STOP $p; sleep 0.3; kill -CONT $p; "
                                                     "wait $p"));
   EXPECT_EQ(run.exit_code, 0) << run.err;
-  const std::string key = " steps not published, more than 16 periods behind";
+  EXPECT_NE(run.err.find(" ms behind at t = "), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("the plant's clock paused, no backlog published"), std::string::npos)
+      << run.err;
+  // "...; S stalls of more than 16 periods, the clock paused P ms in all"
+  const std::string key = " stalls of more than 16 periods, the clock paused ";
   const std::size_t at = run.err.find(key);
   ASSERT_NE(at, std::string::npos) << run.err;
   const std::size_t begin = run.err.rfind(' ', at - 1) + 1;
-  const long skipped = std::stol(run.err.substr(begin, at - begin));
-  EXPECT_GE(skipped, 200) << "about 300 ms behind, less the 16 periods: " << run.err;
-  EXPECT_LE(skipped, 1500) << run.err;
-  EXPECT_NE(run.err.find("1500 steps (1.500 s simulated)"), std::string::npos) << run.err;
-  // The stall said when it began (and, once the plant is within 16 periods again, when it
-  // ended: not asserted, a loaded machine may keep a sanitized plant behind).
-  EXPECT_NE(run.err.find(" ms behind at t = "), std::string::npos) << run.err;
+  EXPECT_GE(std::stol(run.err.substr(begin, at - begin)), 1) << run.err;
+  EXPECT_GE(std::stod(run.err.substr(at + key.size())), 250.0) << "the 300 ms stop" << run.err;
+  // Every step simulated, logged and (no skipping) published; the wall time holds the pause.
+  const std::string summary = "1500 steps (1.500 s simulated) in ";
+  const std::size_t wall = run.err.find(summary);
+  ASSERT_NE(wall, std::string::npos) << run.err;
+  EXPECT_GE(std::stod(run.err.substr(wall + summary.size())), 1.75) << run.err;
   std::ifstream in(dir.path() / "sim.jsonl");
   const std::string lines((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(std::count(lines.begin(), lines.end(), '\n'), 1500) << "every step logged";
