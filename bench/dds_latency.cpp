@@ -13,7 +13,8 @@
 /// earlier than its own (and a setpoint that arrived before that sample was sent, a zero set
 /// of a stale spell, answers nothing). It prints
 /// per path p50, p99, max, the lost samples (no answer) and the late ones (answered after the
-/// next sample was due), and the service's CPU share and resident memory from /proc.
+/// next sample was due), the service's CPU share and resident memory from /proc, and the
+/// bridge's own stalls (over 16 periods: it pauses its clock then, it sends no backlog).
 ///
 /// This is a plain program and not a Google Benchmark: what it measures is a distribution over
 /// a fixed-rate stream, which the benchmark library's repeat-until-stable loop does not model.
@@ -431,11 +432,23 @@ int Run(const Options& o) {
 
   ProcStats before{};
   auto measure_start = Clock::now();
-  const auto start = Clock::now();
+  // A bridge more than the service's input history (16 periods) behind its slots, after a
+  // stall of this process or of the machine, pauses its clock rather than publish the backlog
+  // back to back (a burst that would overwrite itself in the service's 16-sample history, and
+  // that a robot's bridge never sends), as `wbe sim --dds` does; counted in the output.
+  auto origin = Clock::now();
+  std::size_t stalls = 0;
+  double paused = 0.0;  // [s]
   for (std::size_t k = 0; k < total; ++k) {
-    const auto due = start + std::chrono::duration_cast<Clock::duration>(
-                                 std::chrono::duration<double>(static_cast<double>(k) * dt));
+    const auto due = origin + std::chrono::duration_cast<Clock::duration>(
+                                  std::chrono::duration<double>(static_cast<double>(k) * dt));
     std::this_thread::sleep_until(due);
+    const double late = std::chrono::duration<double>(Clock::now() - due).count();
+    if (late > 16.0 * dt) {
+      origin += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(late));
+      ++stalls;
+      paused += late;
+    }
     if (k == warm) {
       before = ReadProc(serve);
       measure_start = Clock::now();
@@ -491,12 +504,12 @@ int Run(const Options& o) {
   for (const Path& p : paths) {
     out += ", \"" + p.name + "\": " + Summary(p, sent, warm, dt);
   }
-  char tail[200];
+  char tail[300];
   std::snprintf(tail, sizeof(tail),
                 ", \"unmatched_stamps\": %zu, \"serve_cpu_share\": %.4f, \"serve_rss_mb\": %.1f, "
-                "\"serve_exit\": %d}",
+                "\"bridge_stalls\": %zu, \"bridge_paused_ms\": %.1f, \"serve_exit\": %d}",
                 out_of_range, (after.cpu - before.cpu) / wall,
-                static_cast<double>(after.rss_kb) / 1024.0,
+                static_cast<double>(after.rss_kb) / 1024.0, stalls, 1e3 * paused,
                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
   std::printf("%s%s\n", out.c_str(), tail);
   std::size_t lost = 0;
