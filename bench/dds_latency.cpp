@@ -14,7 +14,8 @@
 /// of a stale spell, answers nothing). It prints
 /// per path p50, p99, max, the lost samples (no answer) and the late ones (answered after the
 /// next sample was due), the service's CPU share and resident memory from /proc, and the
-/// bridge's own stalls (over 16 periods: it pauses its clock then, it sends no backlog).
+/// bridge's own stalls (more than the service's input history late: it pauses its clock then,
+/// it sends no backlog).
 ///
 /// This is a plain program and not a Google Benchmark: what it measures is a distribution over
 /// a fixed-rate stream, which the benchmark library's repeat-until-stable loop does not model.
@@ -54,6 +55,7 @@
 #include "service/dds/messages.hpp"
 #include "service/dds/serve.hpp"
 #include "service/dds/serve_estimate.hpp"
+#include "service/dds/slot_clock.hpp"
 #include "service/dds/types.hpp"
 #include "service/model_loading.hpp"
 #include "service/serve_config.hpp"
@@ -432,23 +434,14 @@ int Run(const Options& o) {
 
   ProcStats before{};
   auto measure_start = Clock::now();
-  // A bridge more than the service's input history (16 periods) behind its slots, after a
-  // stall of this process or of the machine, pauses its clock rather than publish the backlog
-  // back to back (a burst that would overwrite itself in the service's 16-sample history, and
-  // that a robot's bridge never sends), as `wbe sim --dds` does; counted in the output.
-  auto origin = Clock::now();
-  std::size_t stalls = 0;
-  double paused = 0.0;  // [s]
+  // After a stall of this process or of the machine the bridge pauses its clock rather than
+  // publish its backlog back to back, as `wbe sim --dds` does (dds::SlotClock); counted in the
+  // output.
+  dds::SlotClock slots(Clock::now(), dt, in_qos.depth);
   for (std::size_t k = 0; k < total; ++k) {
-    const auto due = origin + std::chrono::duration_cast<Clock::duration>(
-                                  std::chrono::duration<double>(static_cast<double>(k) * dt));
-    std::this_thread::sleep_until(due);
-    const double late = std::chrono::duration<double>(Clock::now() - due).count();
-    if (late > 16.0 * dt) {
-      origin += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(late));
-      ++stalls;
-      paused += late;
-    }
+    const double offset = static_cast<double>(k) * dt;
+    std::this_thread::sleep_until(slots.At(offset));
+    (void)slots.Late(Clock::now(), offset);
     if (k == warm) {
       before = ReadProc(serve);
       measure_start = Clock::now();
@@ -509,7 +502,8 @@ int Run(const Options& o) {
                 ", \"unmatched_stamps\": %zu, \"serve_cpu_share\": %.4f, \"serve_rss_mb\": %.1f, "
                 "\"bridge_stalls\": %zu, \"bridge_paused_ms\": %.1f, \"serve_exit\": %d}",
                 out_of_range, (after.cpu - before.cpu) / wall,
-                static_cast<double>(after.rss_kb) / 1024.0, stalls, 1e3 * paused,
+                static_cast<double>(after.rss_kb) / 1024.0,
+                static_cast<std::size_t>(slots.stalls()), 1e3 * slots.paused(),
                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
   std::printf("%s%s\n", out.c_str(), tail);
   std::size_t lost = 0;

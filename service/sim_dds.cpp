@@ -18,6 +18,7 @@
 
 #include "service/config.hpp"
 #include "service/dds/messages.hpp"
+#include "service/dds/slot_clock.hpp"
 #include "service/plant_link.hpp"
 #include "service/realtime.hpp"
 #include "service/dds/serve.hpp"
@@ -84,26 +85,22 @@ void RunSimDds(const SimDdsOptions& options) {
   // so that a user can tell the plant's pacing from the service's when samples come late.
   std::int64_t late_steps = 0;  ///< published more than one period after their slot
   double worst_late = 0.0;      ///< [s]
-  // A plant more than the service's input history (16 samples: InputQos) behind its slots, as
-  // after a stall of its own, does not publish its backlog back to back (a burst that would
-  // overwrite itself in the service's history, and that a robot's bridge never sends): its
-  // clock pauses instead, the slots moved on by the stall, and every step is still published,
-  // one period apart. A plant slower than real time (a sanitized build) pauses every 16 periods
-  // and so runs as fast as it can. Counted and said at the end, the first stalls also as they
-  // happen.
-  constexpr double kBacklogPeriods = 16.0;
+  // Real time: a stall of the plant pauses its clock rather than publish a backlog
+  // (dds::SlotClock). A plant slower than real time (a sanitized build) so pauses every
+  // backlog's worth of periods, i.e. runs as fast as it can. The first stalls are said as they
+  // happen, all counted at the end.
   constexpr int kStallsSaid = 10;
-  std::int64_t stalls = 0;
-  double paused = 0.0;  ///< [s] in all
+  const int backlog = dds::InputQos(config.dds).depth;
+  dds::SlotClock slots(SteadyClock::now(), scenario.time_step, backlog);
   const auto pacing = [&] {
     if (!options.lockstep) {
       std::fprintf(stderr,
                    "wbe sim --dds: pacing: %lld of %lld samples published more than one period "
-                   "(%.1f ms) late, the worst %.2f ms late; %lld stalls of more than %.0f "
+                   "(%.1f ms) late, the worst %.2f ms late; %lld stalls of more than %d "
                    "periods, the clock paused %.1f ms in all\n",
                    static_cast<long long>(late_steps), static_cast<long long>(steps),
-                   1e3 * scenario.time_step, 1e3 * worst_late, static_cast<long long>(stalls),
-                   kBacklogPeriods, 1e3 * paused);
+                   1e3 * scenario.time_step, 1e3 * worst_late,
+                   static_cast<long long>(slots.stalls()), slots.backlog(), 1e3 * slots.paused());
     }
   };
   auto stopped = [&] {
@@ -147,7 +144,7 @@ void RunSimDds(const SimDdsOptions& options) {
     }
   }
   wall_start = SteadyClock::now();
-  auto slots = wall_start;  ///< real time: step k's slot is slots + t_k - dt (moved by stalls)
+  slots = dds::SlotClock(wall_start, scenario.time_step, backlog);  // step k due at t_k - dt
   while (!simulation.done() && !StopRequested()) {
     if (nmotors > 0) {
       // Joint-space voltages to the motors, as the scenario's PD; added to its own voltages.
@@ -166,23 +163,17 @@ void RunSimDds(const SimDdsOptions& options) {
       WriteLogLine(*log, SimLogLine(simulation), !options.lockstep);
     }
     if (!options.lockstep) {
-      const double late = std::chrono::duration<double>(SteadyClock::now() - slots).count() -
-                          (s.t - scenario.time_step);
+      const std::int64_t stalls = slots.stalls();
+      const double late = slots.Late(SteadyClock::now(), s.t - scenario.time_step);
       worst_late = std::max(worst_late, late);
-      if (late > kBacklogPeriods * scenario.time_step) {
-        ++stalls;
-        paused += late;
-        slots += std::chrono::duration_cast<SteadyClock::duration>(
-            std::chrono::duration<double>(late));
-        if (stalls <= kStallsSaid) {
-          // Rare on a real-time plant (a few in half an hour): said, so that it can be matched
-          // with the service's stale events by time.
-          std::fprintf(stderr,
-                       "wbe sim --dds: %.1f ms behind at t = %.3f s: the plant's clock paused, "
-                       "no backlog published%s\n",
-                       1e3 * late, s.t,
-                       stalls == kStallsSaid ? " (further stalls are counted, not said)" : "");
-        }
+      if (slots.stalls() > stalls && stalls < kStallsSaid) {
+        // Rare on a real-time plant (a few in half an hour): said, so that it can be matched
+        // with the service's stale events by time.
+        std::fprintf(stderr,
+                     "wbe sim --dds: %.1f ms behind at t = %.3f s: the plant's clock paused, "
+                     "no backlog published%s\n",
+                     1e3 * late, s.t,
+                     stalls + 1 == kStallsSaid ? " (further stalls are counted, not said)" : "");
       }
       late_steps += late > scenario.time_step ? 1 : 0;
     }
@@ -201,8 +192,7 @@ void RunSimDds(const SimDdsOptions& options) {
                                  " s) within " + std::to_string(options.lockstep_timeout) + " s");
       }
     } else {
-      std::this_thread::sleep_until(slots + std::chrono::duration_cast<SteadyClock::duration>(
-                                                std::chrono::duration<double>(s.t)));
+      std::this_thread::sleep_until(slots.At(s.t));
     }
     link.DrainSetpoints();
   }

@@ -192,14 +192,12 @@ bool ControlCycle::Tick(double now) {
     return false;
   }
   ApplyGuard();
-  zeroed_ = false;
   return true;
 }
 
 void ControlCycle::ZeroGuard() {
   guard_.Zero();
   ApplyGuard();
-  zeroed_ = false;
 }
 
 void ControlCycle::ZeroOutputs() {
@@ -221,6 +219,7 @@ void ControlCycle::ApplyGuard() {
       u_motor_[l].setZero();
     }
   }
+  zeroed_ = false;
 }
 
 }  // namespace wbe::core

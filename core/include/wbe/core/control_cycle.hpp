@@ -121,7 +121,7 @@ class ControlCycle {
   VecX g_, hold_;
   SetpointGuard guard_;
   std::vector<VecX> kept_motor_, kept_joint_;  ///< the setpoints of the last fresh sample
-  bool zeroed_ = false;  ///< ZeroOutputs since the last Sample or applied Tick
+  bool zeroed_ = false;  ///< ZeroOutputs since the outputs were last written (Sample, ApplyGuard)
 
   /// Cycle: outputs = kept setpoints times the guard's scale (zero for an inactive limb).
   void ApplyGuard();
