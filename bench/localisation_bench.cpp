@@ -92,6 +92,7 @@ void Run(benchmark::State& state, bool locate, const std::vector<ExternalWrench>
   }
   state.counters["located"] = located;
   for (auto _ : state) {
+    in.t += 0.001;  // 1 kHz: the locator's smoothing averages the contact at rest
     const Status status = estimator.Estimate(in, &out);
     benchmark::DoNotOptimize(status);
     benchmark::DoNotOptimize(out.external_joint_torques.data());

@@ -56,7 +56,8 @@ QUICK_DURATION = {"fixed": 0.3 + 20 * 0.45, "standing": 0.5 + 10 * 0.45}
 QUICK_QUIET_DURATION = 1.0
 
 # A sample counts when the poke is at full force (its hold), after this settling time [s]:
-# the estimate is per sample, so nothing needs settling except the rule's memory.
+# the estimate is per sample, and the locator's smoothing is exact for a poke at rest from its
+# first sample, so nothing needs settling.
 SETTLE = 0.0
 
 
@@ -281,7 +282,7 @@ def markdown(summaries, quiet, meta):
 # The goals --check asserts: those the long run meets (docs/localisation.md says which are
 # missed, and by how much). The short run asserts the same numbers: each is met in the long run
 # with a margin larger than the short run's few pokes can use up (see the docs' table).
-ASSERTED = {"correct_link", "median_error_m", "median_error_located_m", "p95_error_located_m",
+ASSERTED = {"correct_link", "median_error_m", "p95_error_m", "median_error_located_m", "p95_error_located_m",
             "quiet_located", "tau_e_located", "located_fraction"}
 
 

@@ -121,7 +121,7 @@ void ReadLocalisation(const Reader& reader, const YAML::Node& node, const std::s
   reader.ForEachKey(
       node, path,
       {"enabled", "sub_models", "force_noise", "moment_noise", "lever", "min_force",
-       "consistency_tolerance", "memory"},
+       "consistency_tolerance", "memory", "reach", "smoothing"},
       [&](const std::string& key, const YAML::Node& value, const std::string& key_path) {
         if (key == "enabled") {
           loc->enabled = reader.Bool(value, key_path);
@@ -139,6 +139,10 @@ void ReadLocalisation(const Reader& reader, const YAML::Node& node, const std::s
           loc->consistency_tolerance = reader.NumberAtLeast(value, key_path, 0.0, true);
         } else if (key == "memory") {
           loc->memory = reader.NumberAtLeast(value, key_path, 0.0, false);
+        } else if (key == "reach") {
+          loc->reach = reader.NumberAtLeast(value, key_path, 0.0, false);
+        } else if (key == "smoothing") {
+          loc->smoothing = reader.NumberAtLeast(value, key_path, 0.0, false);
         }
       });
 }
@@ -628,6 +632,8 @@ core::LocalisationOptions MakeLocalisationOptions(const Config& config, const co
   options.min_force = loc.min_force.value_or(options.min_force);
   options.consistency_tolerance = loc.consistency_tolerance.value_or(options.consistency_tolerance);
   options.memory = loc.memory;
+  options.reach = loc.reach;
+  options.smoothing = loc.smoothing;
   options.sub_models = loc.sub_models;
   if (loc.sub_models.empty()) {
     throw ConfigError(loc.where.Describe() +

@@ -166,6 +166,8 @@ struct Config {
       std::optional<double> min_force;              ///< [N]; default from the noise
       std::optional<double> consistency_tolerance;  ///< [N m]; default from the noise
       double memory = 0.5;                          ///< [s]
+      double reach = 0.05;  ///< [m] hidden entries (core::LocalisationOptions::reach)
+      double smoothing = 0.02;  ///< [s] the line's average (core::LocalisationOptions::smoothing)
       ConfigLocation where;
     } localisation;
   } estimator;

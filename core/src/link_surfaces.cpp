@@ -3,6 +3,7 @@
 // frames, outward normals, and one bounding-volume tree per link.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -146,6 +147,38 @@ void FinishSurface(LinkSurface* s) {
     for (Vec3& nrm : s->normals) {
       nrm = -nrm;
     }
+  }
+  // Edge neighbours: edges keyed by their two end points (the lesser first), sorted; a key
+  // shared by exactly two triangles joins them.
+  struct EdgeKey {
+    std::array<double, 6> key;
+    int slot;  // 3 * triangle + edge
+  };
+  std::vector<EdgeKey> edges;
+  edges.reserve(static_cast<std::size_t>(3 * n));
+  for (int t = 0; t < n; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& a = s->vertices[static_cast<std::size_t>(3 * t + k)];
+      const Vec3& b = s->vertices[static_cast<std::size_t>(3 * t + (k + 1) % 3)];
+      const bool a_first = std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+      const Vec3& lo = a_first ? a : b;
+      const Vec3& hi = a_first ? b : a;
+      edges.push_back({{lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()}, 3 * t + k});
+    }
+  }
+  std::sort(edges.begin(), edges.end(),
+            [](const EdgeKey& x, const EdgeKey& y) { return x.key < y.key; });
+  s->neighbours.assign(static_cast<std::size_t>(3 * n), -1);
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i + 1;
+    while (j < edges.size() && edges[j].key == edges[i].key) {
+      ++j;
+    }
+    if (j - i == 2) {
+      s->neighbours[static_cast<std::size_t>(edges[i].slot)] = edges[i + 1].slot / 3;
+      s->neighbours[static_cast<std::size_t>(edges[i + 1].slot)] = edges[i].slot / 3;
+    }
+    i = j;
   }
   std::vector<Vec3> centroid(static_cast<std::size_t>(n));
   for (int t = 0; t < n; ++t) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -335,6 +336,207 @@ TEST(ContactLocator, EveryEntryInsideTheConeCounts) {
     locator.Locate(0, data, residual, 1.3, &out);
     EXPECT_LT((out.point - Vec3(0.5, 0.2, 0.01)).norm(), 1e-9);
   }
+}
+
+// A hollow link (a box with a box-shaped cavity, as the iCub's upper-arm and thigh shells): a
+// push through its near wall has a second entry on the cavity's far side, which nothing can
+// reach along the line. Hidden when the line behind it crosses a surface within `reach` (the
+// near wall, across the cavity), and kept when the cavity is wider than that, or reach is 0.
+TEST(ContactLocator, TheFarWallOfAHollowLinkIsHidden) {
+  const Arm arm = MakeArm("hollow");
+  const Model& model = *arm.model;
+  Data data(model);
+  ASSERT_EQ(ForwardKinematics(model, &data, VecX::Zero(model.nq())), Status::kOk);
+  const Transform X_tag = FramePose(model, data, model.FrameIndexOf("tag"));
+  const FrameIndex tag = model.FrameIndexOf("tag");
+  // Outer half-extent 0.05 m at (0, 0.2, 0) in the tag frame, clear of the arm's cylinder; the
+  // cavity's half-extent `inner`, its faces wound inward (normals into the cavity).
+  auto shell = [](double inner) {
+    std::vector<Vec3> tris = BoxTriangles(Vec3(0.0, 0.2, 0.0), Vec3(0.05, 0.05, 0.05));
+    const std::vector<Vec3> cavity = BoxTriangles(Vec3(0.0, 0.2, 0.0), Vec3::Constant(inner));
+    for (std::size_t i = 0; i < cavity.size(); i += 3) {
+      tris.insert(tris.end(), {cavity[i], cavity[i + 2], cavity[i + 1]});
+    }
+    return tris;
+  };
+  auto locate = [&](double inner, double reach, LocatedContact* out) {
+    LinkSurfaces s = LoadLinkSurfaces(model, arm.urdf);
+    AddLinkSurface(model, "tag", shell(inner), &s);
+    LocalisationOptions options;
+    options.surfaces = std::make_shared<const LinkSurfaces>(std::move(s));
+    options.sub_models = {model.submodels()[0].name};
+    options.reach = reach;
+    ContactLocator locator(model, options);
+    // Along -x through the near wall (x = 0.05), the cavity and the far wall; the far wall's
+    // inner face (x = -inner) is the line's second entry.
+    locator.Locate(0, data, ForceAt(X_tag.Apply(Vec3(0.05, 0.21, 0.01)), X_tag.R * Vec3(-10, 0, 0)),
+                   0.0, out);
+  };
+  LocatedContact out;
+  // Cavity 4 cm across (walls 3 cm): the far entry is hidden by the near wall 4 cm behind it.
+  locate(0.02, 0.05, &out);
+  ASSERT_EQ(out.status, LocationStatus::kLocated);
+  EXPECT_EQ(out.link, tag);
+  EXPECT_EQ(out.entry_count, 1);
+  EXPECT_EQ(out.hidden_count, 1);
+  EXPECT_LT((out.point - Vec3(0.05, 0.21, 0.01)).norm(), 1e-9);
+  // Without the rule, both entries of the one link: ambiguous.
+  locate(0.02, 0.0, &out);
+  ASSERT_EQ(out.status, LocationStatus::kAmbiguous);
+  EXPECT_EQ(out.entry_count, 2);
+  EXPECT_EQ(out.hidden_count, 0);
+  EXPECT_EQ(out.candidate_count, 1);
+  // Cavity 8 cm across, wider than reach: nothing within 5 cm behind the far entry.
+  locate(0.04, 0.05, &out);
+  ASSERT_EQ(out.status, LocationStatus::kAmbiguous);
+  EXPECT_EQ(out.entry_count, 2);
+  EXPECT_EQ(out.hidden_count, 0);
+  // A longer reach covers it.
+  locate(0.04, 0.1, &out);
+  ASSERT_EQ(out.status, LocationStatus::kLocated);
+  EXPECT_EQ(out.hidden_count, 1);
+  EXPECT_LT((out.point - Vec3(0.05, 0.21, 0.01)).norm(), 1e-9);
+}
+
+// Smoothing: the line of a contact at rest is cast from the average of its residuals (pure
+// forces through one point average to a pure force through it), so the noise averages out; a
+// sample through another point starts again from itself; a release forgets; and the average
+// follows the link when the robot moves.
+TEST(ContactLocator, AContactAtRestIsAveragedAndANewOneStartsAgain) {
+  const Arm arm = MakeArm("smoothing");
+  const Model& model = *arm.model;
+  const FrameIndex arm_link = model.FrameIndexOf("arm");
+  auto locator_with = [&](double smoothing) {
+    LocalisationOptions options;
+    options.surfaces = std::make_shared<const LinkSurfaces>(LoadLinkSurfaces(model, arm.urdf));
+    options.sub_models = {model.submodels()[0].name};
+    ThresholdsFromNoise(0.05, 0.005, 0.6, &options);
+    options.smoothing = smoothing;
+    return ContactLocator(model, options);
+  };
+  Data data(model);
+  VecX q = VecX::Zero(model.nq());
+  q[0] = 0.4;
+  ASSERT_EQ(ForwardKinematics(model, &data, q), Status::kOk);
+  const Transform X_arm = FramePose(model, data, arm_link);
+  const Vec3 p_arm(0.05, 0.0, 0.2);  // on the cylinder's side
+  const Vec3 f = X_arm.R * Vec3(-6.0, 0.0, 1.0);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise_f(0.0, 0.05), noise_m(0.0, 0.005);
+  std::vector<Vec6> samples;
+  for (int k = 0; k < 200; ++k) {
+    Vec6 w = ForceAt(X_arm.Apply(p_arm), f);
+    // The sensor's noise seen at the base origin: its force noise acts at the sensor, 0.1 m
+    // below the base origin here.
+    const Vec3 df(noise_f(rng), noise_f(rng), noise_f(rng));
+    w.head<3>() += df;
+    w.tail<3>() += Vec3(0.0, 0.0, -0.1).cross(df) + Vec3(noise_m(rng), noise_m(rng), noise_m(rng));
+    samples.push_back(w);
+  }
+  auto mean_error = [&](double smoothing, int* last_averaged) {
+    ContactLocator locator = locator_with(smoothing);
+    LocatedContact out;
+    double sum = 0.0;
+    int n = 0;
+    for (int k = 0; k < 200; ++k) {
+      locator.Locate(0, data, samples[static_cast<std::size_t>(k)], 0.001 * k, &out);
+      EXPECT_EQ(out.status, LocationStatus::kLocated) << k;
+      EXPECT_EQ(out.link, arm_link);
+      if (k >= 50) {
+        sum += (out.point - p_arm).norm();
+        ++n;
+      }
+    }
+    *last_averaged = out.averaged;
+    return sum / n;
+  };
+  int averaged_off = 0;
+  int averaged_on = 0;
+  const double error_off = mean_error(0.0, &averaged_off);
+  const double error_on = mean_error(0.02, &averaged_on);
+  EXPECT_EQ(averaged_off, 1);
+  EXPECT_EQ(averaged_on, 200);
+  EXPECT_GT(error_off, 1e-3);             // per sample: millimetres at 6 N
+  EXPECT_LT(error_on, error_off / 3.0);   // averaged over ~40 samples: several times less
+
+  ContactLocator locator = locator_with(0.02);
+  LocatedContact out;
+  for (int k = 0; k < 30; ++k) {
+    locator.Locate(0, data, samples[static_cast<std::size_t>(k)], 0.001 * k, &out);
+  }
+  EXPECT_EQ(out.averaged, 30);
+  // Another point, 0.15 m higher on the cylinder: this sample alone, at the new point.
+  const Vec3 p_high(0.05, 0.0, 0.35);
+  locator.Locate(0, data, ForceAt(X_arm.Apply(p_high), f), 0.030, &out);
+  ASSERT_EQ(out.status, LocationStatus::kLocated) << out.moment_error << " " << out.averaged;
+  EXPECT_EQ(out.averaged, 1);
+  EXPECT_LT((out.point - p_high).norm(), 1e-9);
+  // A release forgets: the next sample starts again, even at the same point.
+  locator.Locate(0, data, Vec6::Zero(), 0.031, &out);
+  EXPECT_EQ(out.status, LocationStatus::kNoForce);
+  locator.Locate(0, data, ForceAt(X_arm.Apply(p_high), f), 0.032, &out);
+  EXPECT_EQ(out.averaged, 1);
+
+  // The arm turns 0.3 rad in 100 samples with the contact fixed on it, and the force turns
+  // with it: noise-free, every sample is located exactly (the average is carried in the
+  // link's frame; a base-frame average would lag behind the turning line).
+  ContactLocator moving = locator_with(0.02);
+  for (int k = 0; k < 100; ++k) {
+    q[0] = 0.4 + 0.003 * k;
+    ASSERT_EQ(ForwardKinematics(model, &data, q), Status::kOk);
+    const Transform X = FramePose(model, data, arm_link);
+    const Vec3 f_k = X.R * Vec3(-6.0, 0.0, 1.0 + 0.01 * k);
+    moving.Locate(0, data, ForceAt(X.Apply(p_arm), f_k), 0.001 * k, &out);
+    ASSERT_EQ(out.status, LocationStatus::kLocated) << k;
+    EXPECT_LT((out.point - p_arm).norm(), 1e-9) << k;
+    EXPECT_LT((out.force - Vec3(-6.0, 0.0, 1.0 + 0.01 * k)).norm(), 1e-9) << k;
+  }
+  EXPECT_EQ(out.averaged, 100);
+}
+
+// At an edge the surface's normals are both sides': a line that crosses a triangle within
+// 2 mm of an edge passes the friction-cone test when the force is inside the cone of the
+// triangle across that edge.
+TEST(ContactLocator, NearAnEdgeTheOtherSidesNormalCounts) {
+  const Arm arm = MakeArm("edge");
+  const Model& model = *arm.model;
+  Data data(model);
+  ASSERT_EQ(ForwardKinematics(model, &data, VecX::Zero(model.nq())), Status::kOk);
+  const Transform X_tag = FramePose(model, data, model.FrameIndexOf("tag"));
+  LinkSurfaces s = LoadLinkSurfaces(model, arm.urdf);
+  AddLinkSurface(model, "tag", BoxTriangles(Vec3(0.0, 0.2, 0.0), Vec3(0.05, 0.05, 0.05)), &s);
+  const LinkSurface& box = s.links[static_cast<std::size_t>(s.surface_of_frame[model.FrameIndexOf("tag")])];
+  ASSERT_EQ(box.neighbours.size(), 36U);  // closed: every edge has its other triangle
+  for (int n : box.neighbours) {
+    EXPECT_GE(n, 0);
+  }
+  LocalisationOptions options;
+  options.surfaces = std::make_shared<const LinkSurfaces>(std::move(s));
+  options.sub_models = {model.submodels()[0].name};
+  options.smoothing = 0.0;
+  ContactLocator locator(model, options);
+  // Into the +x face, 60 deg from its normal (outside the 45 deg cone) and 30 deg from the
+  // +y face's normal, at `gap` below the edge the two faces share (y = 0.25).
+  const Vec3 dir = -Vec3(std::cos(M_PI / 3), std::sin(M_PI / 3), 0.0);
+  LocatedContact out;
+  for (double gap : {0.001, 0.0015}) {
+    const Vec3 p(0.05, 0.25 - gap, 0.01);
+    locator.Locate(0, data, ForceAt(X_tag.Apply(p), X_tag.R * (10.0 * dir)), 0.0, &out);
+    ASSERT_EQ(out.status, LocationStatus::kLocated) << gap;
+    EXPECT_LT((out.point - p).norm(), 1e-9) << gap;
+  }
+  // 3 mm from the edge: the +x face's own normal decides, and nothing else is entered.
+  locator.Locate(0, data, ForceAt(X_tag.Apply(Vec3(0.05, 0.247, 0.01)), X_tag.R * (10.0 * dir)),
+                 0.0, &out);
+  EXPECT_EQ(out.status, LocationStatus::kNotPoint);
+  // An open surface (one square): its outer edges have no other triangle.
+  LinkSurfaces open = LoadLinkSurfaces(model, arm.urdf);
+  std::vector<Vec3> square = BoxTriangles(Vec3(0.0, 0.2, 0.0), Vec3(0.05, 0.05, 0.05));
+  square.resize(6);
+  AddLinkSurface(model, "tag", square, &open);
+  const LinkSurface& sq =
+      open.links[static_cast<std::size_t>(open.surface_of_frame[model.FrameIndexOf("tag")])];
+  EXPECT_EQ(std::count(sq.neighbours.begin(), sq.neighbours.end(), -1), 4);  // the diagonal joins
 }
 
 TEST(ContactLocator, SetupErrors) {

@@ -464,3 +464,30 @@ TEST(ConfigYamlSyntax, OneDocumentWithAnExplicitStartLoads) {
 
 }  // namespace
 }  // namespace wbe::service
+
+namespace wbe::service {
+namespace {
+
+TEST(Config, LocalisationReachAndSmoothingAreReadAndChecked) {
+  const Config defaults = LoadConfigFromString("estimator:\n  localisation:\n    enabled: false\n",
+                                               "loc.yaml", ".");
+  EXPECT_DOUBLE_EQ(defaults.estimator.localisation.reach, 0.05);
+  EXPECT_DOUBLE_EQ(defaults.estimator.localisation.smoothing, 0.02);
+  const Config set = LoadConfigFromString(
+      "estimator:\n  localisation:\n    reach: 0.1\n    smoothing: 0\n", "loc.yaml", ".");
+  EXPECT_DOUBLE_EQ(set.estimator.localisation.reach, 0.1);
+  EXPECT_DOUBLE_EQ(set.estimator.localisation.smoothing, 0.0);
+  EXPECT_NE(LoadError("estimator:\n  localisation:\n    reach: -0.01\n")
+                .find("test.yaml:3:12: estimator.localisation.reach"),
+            std::string::npos)
+      << LoadError("estimator:\n  localisation:\n    reach: -0.01\n");
+  EXPECT_NE(LoadError("estimator:\n  localisation:\n    smoothing: soon\n")
+                .find("estimator.localisation.smoothing: expected a number"),
+            std::string::npos);
+  EXPECT_NE(LoadError("estimator:\n  localisation:\n    smooth: 0.1\n").find("smoothing"),
+            std::string::npos)
+      << "the unknown key's message lists the allowed ones";
+}
+
+}  // namespace
+}  // namespace wbe::service

@@ -31,6 +31,9 @@ struct LinkSurface {
   std::vector<std::filesystem::path> files;  ///< the meshes it was read from
   std::vector<Vec3> vertices;              ///< 3 per triangle, body frame [m]
   std::vector<Vec3> normals;               ///< per triangle, outward unit normal, body frame
+  /// 3 per triangle: the triangle across edge k (its vertices k and k + 1, equal positions),
+  /// -1 at a border or where more than two triangles share the edge.
+  std::vector<int> neighbours;
   /// A node of the tree: a box (body frame) over `count` triangles from `first` in `order`
   /// (a leaf), or over its two children `first` and `first + 1` (count == 0).
   struct Node {
@@ -99,6 +102,16 @@ struct LocalisationOptions {
   /// sample below min_force forgets it), an ambiguous sample picks the entry nearest that
   /// contact's point; otherwise the most head-on entry (the force nearest its inward normal).
   double memory = 0.5;
+  /// [m] Whatever pushes reaches its point from behind, along the force's line: when the line
+  /// has several entries, one whose line behind it crosses its own link's surface within this
+  /// length is hidden (the far wall of a hollow link, seen from inside its cavity) and
+  /// dropped, unless every entry is. 0: no entry is hidden.
+  double reach = 0.05;
+  /// [s] The line of a contact that stays at its point is cast from its residual averaged over
+  /// the contact's samples (the mean until it holds smoothing / period samples, then a
+  /// first-order filter of this time constant); a sample that does not pass through the point
+  /// located in the last one starts the average again. 0: each sample on its own.
+  double smoothing = 0.02;
 };
 /// Setup: the thresholds from the configured F/T noise: per-axis standard deviations of force
 /// [N] and moment [N m], and `lever` [m], the largest distance from a sensor to a point of its
@@ -123,8 +136,13 @@ struct LocatedContact {
   double moment_error = 0.0;       ///< |m . f| / |f| [N m]
   int candidate_count = 0;
   std::array<FrameIndex, kMaxCandidates> candidates{};  ///< links that fit, the chosen first
-  /// Entries of the line inside the friction cone (several on one link: still ambiguous).
+  /// Entries of the line inside the friction cone and not hidden (several on one link: still
+  /// ambiguous).
   int entry_count = 0;
+  /// Entries inside the friction cone dropped as hidden (LocalisationOptions::reach).
+  int hidden_count = 0;
+  /// Samples in the average whose line was cast (1: this sample's alone; smoothing).
+  int averaged = 0;
 };
 
 /// The locator of a set of sub-models over shared surfaces; holds the memory of the last
@@ -158,6 +176,8 @@ class ContactLocator {
     double last_t = 0.0;
     BodyIndex last_body = kNone;
     Vec3 last_point_body = Vec3::Zero();
+    int averaged = 0;                   ///< samples in the average (0: none)
+    Vec6 average_body = Vec6::Zero();   ///< the averaged residual, last_body's frame
   };
   const Model* model_;
   LocalisationOptions options_;
