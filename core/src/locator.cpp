@@ -289,10 +289,10 @@ void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residu
       w = mean + gain * (residual_base - mean);
       slot.averaged = std::min(slot.averaged + 1, 1 << 30);
     } else {
-      slot.averaged = 0;
+      slot.averaged = 1;  // another point: this sample alone
     }
   } else {
-    slot.averaged = 0;
+    slot.averaged = 1;  // this sample alone
   }
   const Vec3 f = w.head<3>();
   const Vec3 m = w.tail<3>();
@@ -380,7 +380,6 @@ void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residu
   // hollow link, seen from inside its cavity) cannot be pushed along that line and is dropped,
   // unless every entry is hidden (then all stay: the force is somewhere). Another link behind
   // does not hide an entry: a pusher may come past its edge at an angle.
-  out->hidden_count = 0;
   if (count > 1 && options_.reach > 0.0) {
     constexpr double kOwnTriangle = 1e-5;  // [m] the entry's own triangle (and its neighbours)
     std::array<bool, kMaxEntries> hidden{};
@@ -458,13 +457,12 @@ void ContactLocator::Locate(int slot_index, const Data& data, const Vec6& residu
   out->point = fr.X_body_frame.R.transpose() * (p_body - fr.X_body_frame.p);
   out->force = fr.X_body_frame.R.transpose() * (X.R.transpose() * f_sample);
   out->point_base = X.Apply(p_body);
-  out->averaged = std::max(1, slot.averaged);
+  out->averaged = slot.averaged;
   slot.has_last = true;
   slot.last_t = t;
   slot.last_body = body;
   slot.last_point_body = p_body;
   slot.average_body = X.ForceToChild(w);
-  slot.averaged = std::max(1, slot.averaged);
 }
 
 }  // namespace wbe::core
